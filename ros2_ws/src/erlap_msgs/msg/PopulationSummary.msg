@@ -1,0 +1,14 @@
+# State of the evolver's two populations, published after every change.
+
+std_msgs/Header header
+uint32 success_size          # |P_s|
+uint32 development_size      # |P_d|
+float64 success_best         # best fitness in P_s (NaN when empty)
+float64 success_mean         # mean fitness in P_s (NaN when empty)
+float64 development_best     # best fitness in P_d (NaN when empty)
+float64 development_mean     # mean fitness in P_d (NaN when empty)
+uint64 development_samples   # N: total executions of P_d individuals
+uint64 rl_sequences_seen     # RL sequences received
+uint64 executions            # individuals executed so far (both populations)
+string[] success_origins     # origin of each P_s individual
+string[] development_origins # origin of each P_d individual

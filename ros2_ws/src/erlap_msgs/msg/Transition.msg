@@ -1,0 +1,15 @@
+# One executed primitive as experience (s, xi, r, s'), published on /erlap/experience.
+
+std_msgs/Header header       # stamp = when the primitive finished
+string episode_id            # id of the episode (or individual execution) it belongs to
+uint32 step                  # index of the primitive within its episode
+string task                  # task name
+float32[] state              # s
+erlap_msgs/Primitive primitive  # xi = (a, x) as executed (normalized params)
+float32 reward               # r
+float32[] next_state         # s'
+bool terminal                # s' is terminal (success): no bootstrap
+bool truncated               # the episode ended at the cap after this step
+bool success                 # the task goal holds in s'
+uint32 execution_length      # l of the primitive
+string source                # rl | p_s | p_d | eval

@@ -1,0 +1,249 @@
+"""PrimitiveEnv: one simulated episode stream of a task, stepped one primitive at a time (no ROS).
+
+Every request is validated before anything moves; a bad request raises PrimitiveError with a code of
+erlap_msgs/PrimitiveResult and leaves the episode as it was. An episode ends on success (terminal) or
+when the next primitive would push the cumulative execution length past the cap L: that primitive is
+dropped, as MAPLE does, and the episode is truncated.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import IntEnum
+from importlib import resources
+from typing import Callable
+
+import mujoco
+import numpy as np
+
+from . import primitives as prim
+from .controller import FINGER_OPEN, HOME_QPOS, ArmController
+from .tasks import TASKS, Task
+
+CONTROL_PERIOD = 0.05          # s: 20 Hz control, 25 physics substeps of 2 ms
+DEFAULT_MAX_LENGTH = 150       # cap L on the sum of execution lengths (MAPLE's horizon)
+REWARD_MODES = ('dense', 'sparse')
+
+
+class ErrorCode(IntEnum):
+    """Mirror of the erlap_msgs/PrimitiveResult constants (checked by a test)."""
+    OK = 0
+    UNKNOWN_SESSION = 1
+    UNKNOWN_TYPE = 2
+    WRONG_PARAM_COUNT = 3
+    NON_FINITE_PARAM = 4
+    OUT_OF_RANGE = 5
+    EPISODE_OVER = 6
+    CAP_EXCEEDED = 7
+    CANCELED = 8
+    INTERNAL_ERROR = 9
+    UNKNOWN_TASK = 10
+    BAD_REQUEST = 11
+
+
+class PrimitiveError(Exception):
+    def __init__(self, code: ErrorCode, message: str):
+        super().__init__(message)
+        self.code, self.message = code, message
+
+
+@dataclass(frozen=True)
+class ObservationField:
+    name: str
+    start: int
+    size: int
+    frame: str
+    unit: str
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    task: str
+    reward_mode: str
+    observation_dim: int
+    observation_layout: tuple[ObservationField, ...]
+    primitives: tuple[prim.PrimitiveSpec, ...]
+    max_execution_length: int
+    control_period: float
+    max_reward: float = 1.0
+
+
+@dataclass
+class StepResult:
+    observation: np.ndarray
+    reward: float
+    success: bool
+    terminal: bool
+    truncated: bool
+    execution_length: int
+    episode_length: int
+    physics_steps: int
+
+
+@dataclass
+class EnvConfig:
+    task: str = 'lift'
+    reward_mode: str = 'dense'
+    library: str = 'primitives'
+    max_execution_length: int = DEFAULT_MAX_LENGTH
+    primitive: prim.PrimitiveConfig = field(default_factory=prim.PrimitiveConfig)
+    workspace: prim.Workspace | None = None     # None: the task's own workspace
+    home_noise: float = 0.02                    # rad of uniform noise on the initial joint angles
+
+
+def scene_path(scene: str) -> str:
+    return str(resources.files('erlap_sim') / 'assets' / scene)
+
+
+class PrimitiveEnv:
+    """A task's MuJoCo model and state, executing primitives of the library through the IK controller."""
+
+    def __init__(self, config: EnvConfig | None = None, **overrides):
+        config = config or EnvConfig()
+        for key, value in overrides.items():
+            setattr(config, key, value)
+        if config.task not in TASKS:
+            raise PrimitiveError(ErrorCode.UNKNOWN_TASK,
+                                 f'unknown task {config.task!r}; known: {", ".join(sorted(TASKS))}')
+        if config.reward_mode not in REWARD_MODES:
+            raise PrimitiveError(ErrorCode.BAD_REQUEST,
+                                 f'unknown reward mode {config.reward_mode!r}; use dense or sparse')
+        if config.library not in prim.LIBRARIES:
+            raise PrimitiveError(ErrorCode.BAD_REQUEST,
+                                 f'unknown primitive library {config.library!r}; use {" or ".join(prim.LIBRARIES)}')
+        task_cls = TASKS[config.task]
+        if config.reward_mode == 'dense' and not task_cls.dense:
+            raise PrimitiveError(ErrorCode.BAD_REQUEST, f'task {config.task!r} has only a sparse reward')
+        if config.max_execution_length < 1:
+            raise PrimitiveError(ErrorCode.BAD_REQUEST, 'the cap L must be at least 1')
+        self.config = config
+        self.model = mujoco.MjModel.from_xml_path(scene_path(task_cls.scene))
+        self.data = mujoco.MjData(self.model)
+        self.task: Task = task_cls(self.model)
+        self.workspace = config.workspace or self.task.workspace
+        self.library = prim.make_library(self.workspace, config.primitive, config.library)
+        self.controller = ArmController(self.model, self.data, CONTROL_PERIOD)
+        self.spec = self._make_spec()
+        self.episode_length = 0
+        self.done = True
+        self.seed = 0
+        self._obs = np.zeros(self.spec.observation_dim, dtype=np.float32)
+
+    # -- episode ------------------------------------------------------------------------------
+    def reset(self, seed: int) -> np.ndarray:
+        self.seed = int(seed)
+        rng = np.random.default_rng(self.seed)
+        mujoco.mj_resetData(self.model, self.data)
+        noise = rng.uniform(-self.config.home_noise, self.config.home_noise, size=7)
+        self.controller.reset(HOME_QPOS + noise, FINGER_OPEN)
+        self.task.reset(self.model, self.data, rng)
+        mujoco.mj_forward(self.model, self.data)
+        # let objects settle on the table with the arm holding still (not charged to the episode)
+        mujoco.mj_step(self.model, self.data, nstep=self.controller.substeps * 4)
+        self.episode_length = 0
+        self.done = False
+        self._obs = self._observe()
+        return self._obs.copy()
+
+    def validate(self, ptype: int, params) -> prim.PrimitiveSpec:
+        """Check a request without executing it; raises PrimitiveError."""
+        if ptype not in self.library:
+            raise PrimitiveError(ErrorCode.UNKNOWN_TYPE,
+                                 f'primitive type {ptype} is not in the {self.config.library!r} library '
+                                 f'(types {sorted(self.library)})')
+        spec = self.library[ptype]
+        params = np.asarray(params, dtype=float)
+        if params.shape != (spec.param_dim,):
+            raise PrimitiveError(ErrorCode.WRONG_PARAM_COUNT,
+                                 f'{spec.name} takes {spec.param_dim} parameters, got {params.size}')
+        if not np.all(np.isfinite(params)):
+            raise PrimitiveError(ErrorCode.NON_FINITE_PARAM, f'{spec.name} parameters contain NaN or inf: '
+                                 f'{params.tolist()}')
+        if np.any(np.abs(params) > 1.0 + 1e-6):
+            raise PrimitiveError(ErrorCode.OUT_OF_RANGE,
+                                 f'{spec.name} parameters must be normalized to [-1, 1], got {params.tolist()}')
+        if self.done:
+            raise PrimitiveError(ErrorCode.EPISODE_OVER, 'the episode is over; reset it first')
+        return spec
+
+    def step(self, ptype: int, params, on_control_step: Callable[[int, int], bool] | None = None) -> StepResult:
+        """Execute one primitive. ``on_control_step(done, total)`` is called after every control step;
+        returning False cancels (the episode then ends and PrimitiveError(CANCELED) is raised)."""
+        spec = self.validate(ptype, params)
+        l = spec.execution_length
+        if self.episode_length + l > self.config.max_execution_length:
+            self.done = True
+            raise PrimitiveError(ErrorCode.CAP_EXCEEDED,
+                                 f'{spec.name} (l={l}) would exceed the cap L={self.config.max_execution_length} '
+                                 f'at {self.episode_length}; the episode is over')
+        values = spec.denormalize(np.clip(np.asarray(params, dtype=float), -1.0, 1.0))
+        ctrl = self.controller
+        ctrl.sync()
+        pos, yaw = ctrl.grip_pose()
+        segments = prim.plan(spec, values, pos, yaw, ctrl.finger_cmd, self.config.primitive)
+        done_steps = 0
+        start_pos, start_yaw = pos, yaw
+        for seg in segments:
+            d_yaw = seg.yaw - start_yaw
+            for k in range(1, seg.steps + 1):
+                s = k / seg.steps
+                s = s * s * (3.0 - 2.0 * s)        # cubic ease in/out
+                ctrl.step(start_pos + s * (seg.pos - start_pos), start_yaw + s * d_yaw, seg.finger)
+                done_steps += 1
+                if on_control_step is not None and not on_control_step(done_steps, l):
+                    self.done = True
+                    self._obs = self._observe()
+                    raise PrimitiveError(ErrorCode.CANCELED, f'{spec.name} canceled after {done_steps}/{l} '
+                                         'control steps; the episode is over')
+            if seg.steps:
+                start_pos, start_yaw = seg.pos, seg.yaw
+        if not np.all(np.isfinite(self.data.qpos)):
+            self.done = True
+            raise PrimitiveError(ErrorCode.INTERNAL_ERROR, 'simulation diverged; the episode is over')
+        self.episode_length += l
+        success = self.task.success(self.data)
+        if self.config.reward_mode == 'sparse':
+            reward = 1.0 if success else 0.0
+        else:
+            reward = self.task.dense_reward(self.data)
+        truncated = not success and self.episode_length >= self.config.max_execution_length
+        self.done = success or truncated
+        self._obs = self._observe()
+        return StepResult(self._obs.copy(), float(reward), bool(success), bool(success), bool(truncated), l,
+                          self.episode_length, l * ctrl.substeps)
+
+    @property
+    def observation(self) -> np.ndarray:
+        return self._obs.copy()
+
+    # -- observation --------------------------------------------------------------------------
+    def _observe(self) -> np.ndarray:
+        pos, yaw = self.controller.grip_pose()
+        parts = [pos, (math.cos(yaw), math.sin(yaw)), (self.controller.gripper_width(),)]
+        for body in self.task.objects:
+            bid = self.task.body[body]
+            obj = self.data.xpos[bid]
+            parts += [obj, self.data.xquat[bid], obj - pos]
+        parts.append(self.task.extra_observation(self.data))
+        return np.concatenate([np.asarray(p, dtype=np.float32).ravel() for p in parts])
+
+    def _make_spec(self) -> TaskSpec:
+        fields: list[ObservationField] = []
+
+        def add(name, size, frame, unit):
+            start = fields[-1].start + fields[-1].size if fields else 0
+            fields.append(ObservationField(name, start, size, frame, unit))
+
+        add('grip_pos', 3, 'world', 'm')
+        add('grip_yaw_cos_sin', 2, '', '1')
+        add('gripper_width', 1, '', 'm')
+        for body in self.task.objects:
+            add(f'{body}_pos', 3, 'world', 'm')
+            add(f'{body}_quat', 4, 'world', '1')
+            add(f'{body}_to_grip', 3, 'world', 'm')
+        for name, size, unit in self.task.extra_layout:
+            add(name, size, 'world', unit)
+        dim = fields[-1].start + fields[-1].size
+        return TaskSpec(self.config.task, self.config.reward_mode, dim, tuple(fields),
+                        tuple(self.library.values()), self.config.max_execution_length, CONTROL_PERIOD)

@@ -1,0 +1,82 @@
+"""Scripted oracles: closed-loop primitive policies written from the object poses in the observation.
+
+They prove that each task is solvable with the primitive library (tests run them over many seeds)
+and serve as demonstrations for rendering. They read only the observation and the task spec, like a
+learner would.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Iterator
+
+import numpy as np
+
+from . import primitives as prim
+from .env import PrimitiveEnv, PrimitiveError, StepResult
+
+Action = tuple[int, np.ndarray]
+
+
+def _field(env: PrimitiveEnv, obs: np.ndarray, name: str) -> np.ndarray:
+    for f in env.spec.observation_layout:
+        if f.name == name:
+            return obs[f.start:f.start + f.size]
+    raise KeyError(name)
+
+
+def _box_yaw(quat: np.ndarray) -> float:
+    """Yaw of a box about z, folded into [-pi/4, pi/4] (a square face every quarter turn)."""
+    w, x, y, z = quat
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return (yaw + math.pi / 4) % (math.pi / 2) - math.pi / 4
+
+
+def _pose(env: PrimitiveEnv, ptype: int, xyz, yaw: float) -> Action:
+    spec = env.library[ptype]
+    return ptype, spec.normalize(np.array([*xyz, yaw]))
+
+
+def lift(env: PrimitiveEnv, obs: np.ndarray) -> Iterator[Action]:
+    cube, quat = _field(env, obs, 'cube_pos'), _field(env, obs, 'cube_quat')
+    yield _pose(env, prim.GRASP, cube, _box_yaw(quat))
+    yield _pose(env, prim.REACH, cube + [0, 0, 0.12], _box_yaw(quat))
+
+
+def stack(env: PrimitiveEnv, obs: np.ndarray) -> Iterator[Action]:
+    a, qa = _field(env, obs, 'cube_a_pos'), _field(env, obs, 'cube_a_quat')
+    b, qb = _field(env, obs, 'cube_b_pos'), _field(env, obs, 'cube_b_quat')
+    yield _pose(env, prim.GRASP, a, _box_yaw(qa))
+    yield _pose(env, prim.REACH, a + [0, 0, 0.12], _box_yaw(qa))
+    # A's centre ends 2 + 2.5 cm above B's centre; release slightly above to drop it flat
+    yield _pose(env, prim.RELEASE, b + [0, 0, 0.045 + 0.006], _box_yaw(qb))
+    yield _pose(env, prim.REACH, b + [0, 0, 0.15], _box_yaw(qb))
+
+
+def pick_place(env: PrimitiveEnv, obs: np.ndarray) -> Iterator[Action]:
+    can, target = _field(env, obs, 'can_pos'), _field(env, obs, 'bin_pos')
+    yield _pose(env, prim.GRASP, can, 0.0)
+    yield _pose(env, prim.REACH, can + [0, 0, 0.12], 0.0)
+    yield _pose(env, prim.RELEASE, [target[0], target[1], target[2] + 0.05], 0.0)
+    yield _pose(env, prim.REACH, [target[0], target[1], target[2] + 0.2], 0.0)
+
+
+ORACLES = {'lift': lift, 'stack': stack, 'pick_place': pick_place}
+
+
+def run_episode(env: PrimitiveEnv, seed: int) -> tuple[bool, float, list[Action]]:
+    """Run the task's oracle for one episode; returns (success, return, executed actions)."""
+    obs = env.reset(seed)
+    policy = ORACLES[env.config.task](env, obs)
+    total, executed, success = 0.0, [], False
+    for action in policy:
+        try:
+            result: StepResult = env.step(*action)
+        except PrimitiveError:
+            break
+        executed.append(action)
+        total += result.reward
+        success = result.success
+        if env.done:
+            break
+    return success, total, executed

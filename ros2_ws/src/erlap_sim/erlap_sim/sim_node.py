@@ -1,0 +1,229 @@
+"""sim_node: serves the MuJoCo primitive environment over ROS 2.
+
+Interfaces (names are relative, so ``--ros-args -r __ns:=/sim1`` moves them all):
+  reset_episode      erlap_msgs/srv/ResetEpisode       start an episode in a session (created on first use)
+  execute_primitive  erlap_msgs/action/ExecutePrimitive one primitive; feedback per control step; cancellable
+  step_primitive     erlap_msgs/srv/StepPrimitive      the same without the action protocol (fast learning path)
+  joint_states       sensor_msgs/JointState            after every primitive (header.frame_id = session)
+  grip_pose          geometry_msgs/PoseStamped         grip-site pose after every primitive (frame "world")
+
+Every request is validated; errors come back as a result with an error code and the node keeps serving.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import traceback
+from dataclasses import dataclass
+
+import numpy as np
+import rclpy
+from erlap_msgs.action import ExecutePrimitive
+from erlap_msgs.msg import ObservationField, PrimitiveResult, PrimitiveSpec, TaskSpec
+from erlap_msgs.srv import ResetEpisode, StepPrimitive
+from geometry_msgs.msg import PoseStamped
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from . import primitives as prim
+from .controller import ARM_JOINTS, FINGER_JOINTS
+from .env import EnvConfig, ErrorCode, PrimitiveEnv, PrimitiveError, StepResult
+from .tasks import TASKS
+
+
+def spec_to_msg(env: PrimitiveEnv) -> TaskSpec:
+    spec = env.spec
+    msg = TaskSpec(task=spec.task, reward_mode=spec.reward_mode, observation_dim=spec.observation_dim,
+                   max_execution_length=spec.max_execution_length, control_period=spec.control_period,
+                   max_reward=spec.max_reward)
+    msg.observation_layout = [ObservationField(name=f.name, start=f.start, size=f.size, frame=f.frame, unit=f.unit)
+                              for f in spec.observation_layout]
+    msg.primitives = [PrimitiveSpec(type=p.type, name=p.name, param_names=list(p.param_names),
+                                    param_units=list(p.param_units), low=p.low.tolist(), high=p.high.tolist(),
+                                    execution_length=p.execution_length) for p in spec.primitives]
+    return msg
+
+
+def result_to_msg(result: StepResult) -> PrimitiveResult:
+    return PrimitiveResult(error_code=PrimitiveResult.OK, observation=result.observation.tolist(),
+                           reward=result.reward, success=result.success, terminal=result.terminal,
+                           truncated=result.truncated, execution_length=result.execution_length,
+                           episode_length=result.episode_length, physics_steps=result.physics_steps)
+
+
+@dataclass
+class Session:
+    env: PrimitiveEnv
+    lock: threading.Lock
+    next_seed: int
+    episodes: int = 0
+
+
+class SimNode(Node):
+    def __init__(self):
+        super().__init__('sim')
+        self.declare_parameter('task', 'lift')                 # default task of new sessions
+        self.declare_parameter('reward_mode', 'dense')         # dense | sparse
+        self.declare_parameter('library', 'primitives')        # primitives | atomic
+        self.declare_parameter('max_execution_length', 150)    # cap L
+        self.declare_parameter('seed', 0)                      # first placement seed of each session
+        self.declare_parameter('max_sessions', 16)
+        self.declare_parameter('workspace_low', [0.0])         # [x, y, z]; [0.0] = the task's own
+        self.declare_parameter('workspace_high', [0.0])
+        self.declare_parameter('feedback_every', 1)            # control steps between action feedbacks
+        self._sessions: dict[str, Session] = {}
+        self._sessions_lock = threading.Lock()
+        group = ReentrantCallbackGroup()
+        self.create_service(ResetEpisode, 'reset_episode', self._on_reset, callback_group=group)
+        self.create_service(StepPrimitive, 'step_primitive', self._on_step, callback_group=group)
+        self._action = ActionServer(self, ExecutePrimitive, 'execute_primitive', self._on_execute,
+                                    goal_callback=lambda _goal: GoalResponse.ACCEPT,
+                                    cancel_callback=lambda _goal: CancelResponse.ACCEPT, callback_group=group)
+        self._joint_pub = self.create_publisher(JointState, 'joint_states', 10)
+        self._pose_pub = self.create_publisher(PoseStamped, 'grip_pose', 10)
+        self.get_logger().info(f'sim ready: default task {self._param("task")!r} '
+                               f'({self._param("reward_mode")}), tasks: {", ".join(sorted(TASKS))}')
+
+    def _param(self, name):
+        return self.get_parameter(name).value
+
+    # -- sessions -----------------------------------------------------------------------------
+    def _config(self, request: ResetEpisode.Request) -> EnvConfig:
+        config = EnvConfig(task=request.task or self._param('task'),
+                           reward_mode=request.reward_mode or self._param('reward_mode'),
+                           library=request.library or self._param('library'),
+                           max_execution_length=int(self._param('max_execution_length')))
+        low, high = list(self._param('workspace_low')), list(self._param('workspace_high'))
+        if len(low) == 3 and len(high) == 3 and config.task in TASKS:
+            yaw = TASKS[config.task].workspace.yaw
+            config.workspace = prim.Workspace(tuple(low), tuple(high), yaw)
+        return config
+
+    def _on_reset(self, request: ResetEpisode.Request, response: ResetEpisode.Response):
+        name = request.session or 'default'
+        try:
+            config = self._config(request)
+            with self._sessions_lock:
+                session = self._sessions.get(name)
+                if session is None and len(self._sessions) >= self._param('max_sessions'):
+                    raise PrimitiveError(ErrorCode.BAD_REQUEST, f'too many sessions ({len(self._sessions)}); '
+                                         'raise max_sessions or reuse one')
+                if session is None:
+                    start = int(self._param('seed')) + 1_000_003 * len(self._sessions)
+                    session = Session(PrimitiveEnv(config), threading.Lock(), start)
+                    self._sessions[name] = session
+            with session.lock:
+                env = session.env
+                if (env.config.task, env.config.reward_mode, env.config.library,
+                        env.config.max_execution_length, env.workspace) != (
+                        config.task, config.reward_mode, config.library, config.max_execution_length,
+                        config.workspace or TASKS[config.task].workspace):
+                    env = session.env = PrimitiveEnv(config)
+                if request.seed >= 0:
+                    seed = int(request.seed) % 2**32
+                else:
+                    seed, session.next_seed = session.next_seed % 2**32, session.next_seed + 1
+                obs = env.reset(seed)
+                session.episodes += 1
+                response.episode_id = f'{name}-{session.episodes}'
+                response.seed = seed
+                response.observation = obs.tolist()
+                response.spec = spec_to_msg(env)
+            response.error_code = PrimitiveResult.OK
+        except PrimitiveError as err:
+            response.error_code, response.error_message = int(err.code), err.message
+            self.get_logger().warning(f'reset_episode({name!r}): {err.message}')
+        except Exception as err:  # the node keeps serving whatever happens
+            response.error_code = PrimitiveResult.INTERNAL_ERROR
+            response.error_message = f'{type(err).__name__}: {err}'
+            self.get_logger().error(f'reset_episode({name!r}) failed:\n{traceback.format_exc()}')
+        return response
+
+    def _execute(self, session_name: str, primitive, on_control_step=None) -> PrimitiveResult:
+        name = session_name or 'default'
+        session = self._sessions.get(name)
+        if session is None:
+            return PrimitiveResult(error_code=PrimitiveResult.UNKNOWN_SESSION,
+                                   error_message=f'unknown session {name!r}: call reset_episode first')
+        with session.lock:
+            env = session.env
+            try:
+                result = result_to_msg(env.step(int(primitive.type), np.asarray(primitive.params, dtype=float),
+                                                on_control_step))
+            except PrimitiveError as err:
+                result = PrimitiveResult(error_code=int(err.code), error_message=err.message,
+                                         observation=env.observation.tolist(), episode_length=env.episode_length,
+                                         truncated=err.code == ErrorCode.CAP_EXCEEDED)
+            except Exception as err:
+                env.done = True
+                self.get_logger().error(f'primitive in session {name!r} failed:\n{traceback.format_exc()}')
+                return PrimitiveResult(error_code=PrimitiveResult.INTERNAL_ERROR,
+                                       error_message=f'{type(err).__name__}: {err}; the episode is over')
+            self._publish_state(name, env)
+        return result
+
+    def _on_step(self, request: StepPrimitive.Request, response: StepPrimitive.Response):
+        response.result = self._execute(request.session, request.primitive)
+        return response
+
+    def _on_execute(self, goal_handle):
+        goal = goal_handle.request
+        every = max(1, int(self._param('feedback_every')))
+        feedback = ExecutePrimitive.Feedback()
+
+        def on_control_step(done: int, total: int) -> bool:
+            if goal_handle.is_cancel_requested:
+                return False
+            if done % every == 0 or done == total:
+                feedback.low_level_steps, feedback.execution_length = done, total
+                goal_handle.publish_feedback(feedback)
+            return True
+
+        result = self._execute(goal.session, goal.primitive, on_control_step)
+        if result.error_code == PrimitiveResult.CANCELED:
+            goal_handle.canceled()
+        else:
+            goal_handle.succeed()
+        return ExecutePrimitive.Result(result=result)
+
+    def _publish_state(self, session: str, env: PrimitiveEnv) -> None:
+        stamp = self.get_clock().now().to_msg()
+        data, ctrl = env.data, env.controller
+        joints = JointState()
+        joints.header.stamp, joints.header.frame_id = stamp, session
+        joints.name = list(ARM_JOINTS + FINGER_JOINTS)
+        qpos = np.concatenate((data.qpos[ctrl.arm_qpos], data.qpos[ctrl.finger_qpos]))
+        qvel = np.concatenate((data.qvel[ctrl.arm_dofs], data.qvel[env.model.jnt_dofadr[
+            [env.model.joint(n).id for n in FINGER_JOINTS]]]))
+        joints.position, joints.velocity = qpos.tolist(), qvel.tolist()
+        self._joint_pub.publish(joints)
+        pos, yaw = ctrl.grip_pose()
+        pose = PoseStamped()
+        pose.header.stamp, pose.header.frame_id = stamp, 'world'
+        pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = (float(v) for v in pos)
+        # hand pointing down, turned by yaw: q = Rz(yaw) * Rx(pi)
+        pose.pose.orientation.x = math.cos(yaw / 2)
+        pose.pose.orientation.y = math.sin(yaw / 2)
+        self._pose_pub.publish(pose)
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    node = SimNode()
+    executor = MultiThreadedExecutor(num_threads=4)
+    executor.add_node(node)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

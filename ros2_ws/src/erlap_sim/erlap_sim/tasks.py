@@ -1,0 +1,212 @@
+"""Manipulation tasks: scene file, randomized placement, staged dense reward, sparse reward, success.
+
+Rewards follow robosuite's staged shaping (reach -> grasp -> lift/place) scaled so one primitive earns
+at most 1; the sparse variant returns 1 on success and 0 otherwise. All positions are world frame,
+metres; the table top is at z = 0.8.
+"""
+
+from __future__ import annotations
+
+import math
+import mujoco
+import numpy as np
+
+from .primitives import Workspace
+
+TABLE_Z = 0.8
+
+
+def _tanh_reach(distance: float, scale: float = 10.0) -> float:
+    return 1.0 - math.tanh(scale * distance)
+
+
+def _yaw_quat(yaw: float) -> np.ndarray:
+    return np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+
+
+class Task:
+    """Base class: subclasses name a scene, objects, placement, reward stages and success."""
+
+    name = ''
+    scene = ''
+    objects: tuple[str, ...] = ()
+    workspace = Workspace()
+    sparse = True            # has a sparse variant
+    dense = True             # has a dense variant
+
+    def __init__(self, model: mujoco.MjModel):
+        self.model = model
+        self.body = {b: model.body(b).id for b in self.objects}
+        self.free_qpos = {b: model.jnt_qposadr[model.body_jntadr[self.body[b]]] for b in self.objects}
+        self.pads = (model.geom('left_pad').id, model.geom('right_pad').id)
+        self.grip_site = model.site('grip').id
+
+    # -- helpers ------------------------------------------------------------------------------
+    def geoms_of(self, body: str) -> set[int]:
+        bid = self.model.body(body).id
+        return {g for g in range(self.model.ngeom) if self.model.geom_bodyid[g] == bid}
+
+    def place(self, data: mujoco.MjData, body: str, pos, yaw: float) -> None:
+        adr = self.free_qpos[body]
+        data.qpos[adr:adr + 3] = pos
+        data.qpos[adr + 3:adr + 7] = _yaw_quat(yaw)
+
+    def pos(self, data: mujoco.MjData, body: str) -> np.ndarray:
+        return data.xpos[self.body[body]]
+
+    def grip(self, data: mujoco.MjData) -> np.ndarray:
+        return data.site_xpos[self.grip_site]
+
+    @staticmethod
+    def touching(data: mujoco.MjData, geoms_a: set[int], geoms_b: set[int]) -> bool:
+        for c in data.contact[:data.ncon]:
+            g1, g2 = c.geom1, c.geom2
+            if (g1 in geoms_a and g2 in geoms_b) or (g2 in geoms_a and g1 in geoms_b):
+                return True
+        return False
+
+    def grasped(self, data: mujoco.MjData, geoms: set[int]) -> bool:
+        """Both finger pads touch the object: robosuite's grasp test."""
+        return (self.touching(data, {self.pads[0]}, geoms) and self.touching(data, {self.pads[1]}, geoms))
+
+    @staticmethod
+    def set_box_size(model: mujoco.MjModel, geom: int, half: float, density: float = 1000.0) -> None:
+        """Resize a cube geom and keep its body's mass and inertia consistent."""
+        model.geom_size[geom] = half
+        body = model.geom_bodyid[geom]
+        mass = density * (2 * half) ** 3
+        model.body_mass[body] = mass
+        model.body_inertia[body] = mass * (2 * half) ** 2 / 6.0
+
+    # -- interface ----------------------------------------------------------------------------
+    def reset(self, model: mujoco.MjModel, data: mujoco.MjData, rng: np.random.Generator) -> None:
+        raise NotImplementedError
+
+    def dense_reward(self, data: mujoco.MjData) -> float:
+        raise NotImplementedError
+
+    def success(self, data: mujoco.MjData) -> bool:
+        raise NotImplementedError
+
+    def extra_observation(self, data: mujoco.MjData) -> np.ndarray:
+        """Task-specific observation entries (e.g. a goal position); empty by default."""
+        return np.zeros(0)
+
+    extra_layout: tuple[tuple[str, int, str], ...] = ()   # (name, size, unit) of extra_observation
+
+
+class Lift(Task):
+    """Lift a cube (half-size 2.0-2.2 cm, placed within +-3 cm) until its bottom is 4 cm above the table."""
+    name, scene, objects = 'lift', 'lift.xml', ('cube',)
+    workspace = Workspace(low=(-0.15, -0.15, 0.8), high=(0.15, 0.15, 1.0))
+    lift_height = 0.04
+
+    def __init__(self, model):
+        super().__init__(model)
+        self.cube_geoms = self.geoms_of('cube')
+        self.cube_geom = model.geom('cube').id
+        self.half = 0.021
+
+    def reset(self, model, data, rng):
+        self.half = rng.uniform(0.020, 0.022)
+        self.set_box_size(model, self.cube_geom, self.half)
+        xy = rng.uniform(-0.03, 0.03, size=2)
+        self.place(data, 'cube', (xy[0], xy[1], TABLE_Z + self.half), rng.uniform(-math.pi, math.pi))
+
+    def lifted(self, data) -> bool:
+        return self.pos(data, 'cube')[2] - self.half > TABLE_Z + self.lift_height
+
+    def dense_reward(self, data):
+        # robosuite Lift: reach 1 - tanh(10 d) + 0.25 while grasped; 2.25 on success; scaled to max 1
+        if self.success(data):
+            return 1.0
+        reward = _tanh_reach(np.linalg.norm(self.grip(data) - self.pos(data, 'cube')))
+        if self.grasped(data, self.cube_geoms):
+            reward += 0.25
+        return reward / 2.25
+
+    def success(self, data):
+        return self.lifted(data)
+
+
+class Stack(Task):
+    """Stack cube A (half-size 2 cm) on cube B (2.5 cm), both placed within +-8 cm."""
+    name, scene, objects = 'stack', 'stack.xml', ('cube_a', 'cube_b')
+    workspace = Workspace(low=(-0.15, -0.15, 0.8), high=(0.15, 0.15, 1.05))
+
+    def __init__(self, model):
+        super().__init__(model)
+        self.a_geoms, self.b_geoms = self.geoms_of('cube_a'), self.geoms_of('cube_b')
+        self.half_a, self.half_b = 0.02, 0.025
+
+    def reset(self, model, data, rng):
+        while True:
+            a, b = rng.uniform(-0.08, 0.08, size=2), rng.uniform(-0.08, 0.08, size=2)
+            if np.linalg.norm(a - b) > 0.08:
+                break
+        self.place(data, 'cube_a', (a[0], a[1], TABLE_Z + self.half_a), rng.uniform(-math.pi, math.pi))
+        self.place(data, 'cube_b', (b[0], b[1], TABLE_Z + self.half_b), rng.uniform(-math.pi, math.pi))
+
+    def stacked(self, data) -> bool:
+        a, b = self.pos(data, 'cube_a'), self.pos(data, 'cube_b')
+        return (self.touching(data, self.a_geoms, self.b_geoms) and a[2] > b[2] + self.half_b
+                and not self.grasped(data, self.a_geoms))
+
+    def dense_reward(self, data):
+        # robosuite Stack stages: reach 0.25 (+0.25 grasped), lift 1.0 (+0.5 toward B), stack 2.0
+        a, b = self.pos(data, 'cube_a'), self.pos(data, 'cube_b')
+        r_reach = 0.25 * _tanh_reach(np.linalg.norm(self.grip(data) - a))
+        if self.grasped(data, self.a_geoms):
+            r_reach += 0.25
+        r_lift = 0.0
+        if a[2] - self.half_a > TABLE_Z + 0.04:
+            r_lift = 1.0 + 0.5 * _tanh_reach(np.linalg.norm(a[:2] - b[:2]), scale=1.0)
+        r_stack = 2.0 if self.stacked(data) else 0.0
+        return max(r_reach, r_lift, r_stack) / 2.0
+
+    def success(self, data):
+        return self.stacked(data)
+
+
+class PickPlace(Task):
+    """Carry a can from the left of the table into the bin on the right and let go of it there."""
+    name, scene, objects = 'pick_place', 'pick_place.xml', ('can',)
+    workspace = Workspace(low=(-0.15, -0.25, 0.8), high=(0.15, 0.25, 1.05))
+    bin_center = np.array([0.0, 0.15])
+    bin_inner_half = np.array([0.08, 0.07])     # inside the walls
+    wall_top = TABLE_Z + 0.05
+    can_half_height = 0.035
+
+    def __init__(self, model):
+        super().__init__(model)
+        self.can_geoms = self.geoms_of('can')
+
+    def reset(self, model, data, rng):
+        self.place(data, 'can', (rng.uniform(-0.08, 0.08), rng.uniform(-0.18, -0.08),
+                                 TABLE_Z + self.can_half_height), 0.0)
+
+    def in_bin(self, data) -> bool:
+        p = self.pos(data, 'can')
+        return bool(np.all(np.abs(p[:2] - self.bin_center) < self.bin_inner_half) and p[2] < self.wall_top)
+
+    def dense_reward(self, data):
+        # robosuite PickPlace stages: reach 0.1, grasp 0.35, lift 0.35 + 0.35 toward the bin; success 1
+        p = self.pos(data, 'can')
+        r_reach = 0.1 * _tanh_reach(np.linalg.norm(self.grip(data) - p))
+        grasped = self.grasped(data, self.can_geoms)
+        r_grasp = 0.35 if grasped else 0.0
+        r_lift = 0.0
+        if grasped and p[2] - self.can_half_height > TABLE_Z + 0.03:
+            r_lift = 0.35 + 0.35 * _tanh_reach(np.linalg.norm(p[:2] - self.bin_center))
+        return 1.0 if self.success(data) else max(r_reach, r_grasp, r_lift)
+
+    def success(self, data):
+        return self.in_bin(data) and not self.grasped(data, self.can_geoms)
+
+    extra_layout = (('bin_pos', 3, 'm'),)
+
+    def extra_observation(self, data):
+        return np.array([*self.bin_center, TABLE_Z])
+
+
+TASKS: dict[str, type[Task]] = {t.name: t for t in (Lift, Stack, PickPlace)}

@@ -1,0 +1,82 @@
+"""System-test fixtures: real node processes on an isolated ROS domain, and an in-test rclpy client node."""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+# Isolate every test run: its own domain, discovery on this machine only. Set before rclpy initializes.
+os.environ.setdefault('ROS_DOMAIN_ID', str(random.Random(os.getpid()).randint(10, 99)))
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+
+
+class NodeProcess:
+    """A node started through scripts/run_node, with its output in a log file."""
+
+    def __init__(self, package: str, executable: str, args: list[str], log_path: Path):
+        self.name = f'{package}/{executable}'
+        self.log_path = log_path
+        self._log = open(log_path, 'wb')
+        self.proc = subprocess.Popen([str(ROOT / 'scripts' / 'run_node'), package, executable, *args],
+                                     stdout=self._log, stderr=subprocess.STDOUT, start_new_session=True)
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def log(self) -> str:
+        self._log.flush()
+        return self.log_path.read_text(errors='replace')
+
+    def stop(self, sig=signal.SIGINT, timeout: float = 10.0) -> int:
+        if self.alive():
+            os.killpg(self.proc.pid, sig)
+            try:
+                self.proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+                self.proc.wait()
+        self._log.close()
+        return self.proc.returncode
+
+
+@pytest.fixture
+def launch(tmp_path):
+    """launch(package, executable, *args) starts a node process; all are stopped at teardown."""
+    started: list[NodeProcess] = []
+
+    def start(package: str, executable: str, *args: str) -> NodeProcess:
+        node = NodeProcess(package, executable, list(args), tmp_path / f'{executable}-{len(started)}.log')
+        started.append(node)
+        return node
+
+    yield start
+    for node in started:
+        node.stop()
+
+
+@pytest.fixture
+def ros():
+    """An rclpy client node spinning in a background executor (see rostools.RosClient)."""
+    from rostools import RosClient
+    client = RosClient()
+    yield client
+    client.close()
+
+
+def wait_until(predicate, timeout: float, interval: float = 0.05) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(interval)
+    return predicate()

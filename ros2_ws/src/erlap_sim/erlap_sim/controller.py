@@ -34,12 +34,14 @@ class ArmController:
     """Tracks grip-site waypoints with DLS IK and position servos; owns the arm's actuator commands."""
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, control_period: float,
-                 damping: float = 0.05, ik_iterations: int = 2, posture_gain: float = 0.2):
+                 damping: float = 0.05, ik_iterations: int = 1, posture_gain: float = 0.2):
         self.model, self.data = model, data
         self.substeps = int(round(control_period / model.opt.timestep))
         if self.substeps < 1:
             raise ValueError('control period shorter than the physics timestep')
         self.damping, self.ik_iterations, self.posture_gain = damping, ik_iterations, posture_gain
+        self._damping_eye = damping ** 2 * np.eye(6)
+        self._eye7 = np.eye(7)
         self._kin = mujoco.MjData(model)   # kinematic scratch copy for IK
         joint_ids = [model.joint(n).id for n in ARM_JOINTS]
         self.arm_qpos = np.array([model.jnt_qposadr[j] for j in joint_ids])
@@ -91,27 +93,21 @@ class ArmController:
         self.data.ctrl[self.finger_actuators] = self.finger_cmd
 
     def _solve_ik(self, pos: np.ndarray, yaw: float) -> np.ndarray:
-        """Damped least squares, a few iterations from the last command, with a posture null-space bias."""
+        """Damped least squares from the last command, with a posture bias in the null space."""
         m, kin = self.model, self._kin
         q = self.q_cmd.copy()
         target_rot = yaw_rotation(yaw)
-        lam2 = self.damping ** 2
         for _ in range(self.ik_iterations):
             kin.qpos[self.arm_qpos] = q
             mujoco.mj_kinematics(m, kin)
             mujoco.mj_comPos(m, kin)
             mujoco.mj_jacSite(m, kin, self._jacp, self._jacr, self.grip_site)
             jac = np.vstack((self._jacp[:, self.arm_dofs], self._jacr[:, self.arm_dofs]))
-            rot = kin.site_xmat[self.grip_site].reshape(3, 3)
-            err_pos = pos - kin.site_xpos[self.grip_site]
-            # orientation error: 0.5 * sum_i r_i x r_i^des (small-angle axis-angle)
-            err_rot = 0.5 * (np.cross(rot[:, 0], target_rot[:, 0]) + np.cross(rot[:, 1], target_rot[:, 1])
-                             + np.cross(rot[:, 2], target_rot[:, 2]))
-            err = np.concatenate((err_pos, err_rot))
-            jjt = jac @ jac.T
-            jjt[np.diag_indices(6)] += lam2
-            pinv = jac.T @ np.linalg.inv(jjt)
-            dq = pinv @ err
-            dq += (np.eye(7) - pinv @ jac) @ (self.posture_gain * (HOME_QPOS - q))
+            # orientation error: axis * sin(angle) of R_des R^T, in the world frame
+            r = target_rot @ kin.site_xmat[self.grip_site].reshape(3, 3).T
+            err = np.array([*(pos - kin.site_xpos[self.grip_site]),
+                            0.5 * (r[2, 1] - r[1, 2]), 0.5 * (r[0, 2] - r[2, 0]), 0.5 * (r[1, 0] - r[0, 1])])
+            pinv = jac.T @ np.linalg.inv(jac @ jac.T + self._damping_eye)
+            dq = pinv @ err + (self._eye7 - pinv @ jac) @ (self.posture_gain * (HOME_QPOS - q))
             q = np.clip(q + dq, self.joint_low, self.joint_high)
         return q

@@ -214,7 +214,8 @@ class SimNode(Node):
 def main(args=None):
     rclpy.init(args=args)
     node = SimNode()
-    executor = MultiThreadedExecutor(num_threads=4)
+    # two threads: one executes a primitive while the other serves cancels and a second session
+    executor = MultiThreadedExecutor(num_threads=2)
     executor.add_node(node)
     try:
         executor.spin()

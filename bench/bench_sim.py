@@ -1,0 +1,145 @@
+"""Sim throughput, side by side in one run: physics bound, Python core, ROS action and service paths.
+
+  scripts/bench_sim [--primitives N] [--tasks lift,stack,pick_place]
+
+* raw mj_step/s of each scene (objects resting, arm servoed); the physics bound is that rate divided by
+  the physics substeps of one primitive (a reach: 20 control steps x 25 substeps);
+* the motion bound: the servo commands the core produced, replayed with nothing but mj_step (the same
+  trajectories, so contacts and motion cost the same; only the Python controller is missing);
+* primitive executions/s through PrimitiveEnv (the same random reaches for every path);
+* the same through the sim node, another process, from this one: the ExecutePrimitive action and the
+  StepPrimitive service.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import random
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / 'scripts' / 'lib'))
+
+from erlap_sim import primitives as prim  # noqa: E402
+from erlap_sim.env import PrimitiveEnv  # noqa: E402
+
+SUBSTEPS_PER_REACH = 20 * 25
+
+
+def reaches(n: int, seed: int = 0) -> list[np.ndarray]:
+    rng = np.random.default_rng(seed)
+    return [rng.uniform(-1, 1, 4) for _ in range(n)]
+
+
+def primitives_per_second(reset, step, params: list[np.ndarray], per_episode: int = 7) -> float:
+    """Executes ``params`` as reaches, resetting every ``per_episode`` (7 x 20 <= L), resets included."""
+    start = time.perf_counter()
+    for i, p in enumerate(params):
+        if i % per_episode == 0:
+            reset(i // per_episode)
+        step(p)
+    return len(params) / (time.perf_counter() - start)
+
+
+def raw_steps_per_second(task: str, steps: int = 20000) -> float:
+    env = PrimitiveEnv(task=task)
+    env.reset(0)
+    start = time.perf_counter()
+    mujoco.mj_step(env.model, env.data, nstep=steps)
+    return steps / (time.perf_counter() - start)
+
+
+def core_rate(task: str, params) -> float:
+    env = PrimitiveEnv(task=task)
+    return primitives_per_second(env.reset, lambda p: env.step(prim.REACH, p), params)
+
+
+def motion_bound(task: str, params, per_episode: int = 7) -> float:
+    """Primitives/s of replaying the core's servo commands with mj_step alone."""
+    env = PrimitiveEnv(task=task)
+    episodes: list[list[np.ndarray]] = []
+    for i, p in enumerate(params):
+        if i % per_episode == 0:
+            env.reset(i // per_episode)
+            episodes.append([])
+        env.step(prim.REACH, p, on_control_step=lambda *_: episodes[-1].append(env.data.ctrl.copy()) or True)
+    substeps = env.controller.substeps
+    elapsed = 0.0
+    for seed, commands in enumerate(episodes):
+        env.reset(seed)
+        start = time.perf_counter()
+        for ctrl in commands:
+            env.data.ctrl[:] = ctrl
+            mujoco.mj_step(env.model, env.data, nstep=substeps)
+        elapsed += time.perf_counter() - start
+    return len(params) / elapsed
+
+
+def ros_rates(client, task: str, params) -> tuple[float, float]:
+    from erlap_msgs.action import ExecutePrimitive
+    from erlap_msgs.msg import Primitive, PrimitiveResult
+    from erlap_msgs.srv import ResetEpisode, StepPrimitive
+
+    reset = client.service(ResetEpisode, 'reset_episode')
+    step = client.service(StepPrimitive, 'step_primitive')
+    action = client.action(ExecutePrimitive, 'execute_primitive')
+
+    def do_reset(seed):
+        answer = client.call(reset, ResetEpisode.Request(session='bench', task=task, seed=seed))
+        assert answer.error_code == PrimitiveResult.OK, answer.error_message
+
+    def via_action(p):
+        goal = ExecutePrimitive.Goal(session='bench', primitive=Primitive(type=Primitive.REACH, params=p.tolist()))
+        _, answer = client.execute(action, goal)
+        assert answer.result.result.error_code == PrimitiveResult.OK, answer.result.result.error_message
+
+    def via_service(p):
+        answer = client.call(step, StepPrimitive.Request(session='bench', primitive=Primitive(
+            type=Primitive.REACH, params=p.tolist())))
+        assert answer.result.error_code == PrimitiveResult.OK, answer.result.error_message
+
+    return (primitives_per_second(do_reset, via_action, params),
+            primitives_per_second(do_reset, via_service, params))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--primitives', type=int, default=140, help='primitives per path and task')
+    parser.add_argument('--tasks', default='lift,stack,pick_place')
+    args = parser.parse_args()
+    os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(10, 99)))
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    from rostools import RosClient
+
+    sim = subprocess.Popen([str(ROOT / 'scripts' / 'run_node'), 'erlap_sim', 'sim_node', '--ros-args',
+                            '--log-level', 'warn'], start_new_session=True)
+    client = RosClient('bench_sim')
+    try:
+        print(f'{"task":<11} {"mj_step/s":>9} {"bound":>7} {"motion":>7} {"core":>7} {"core/bound":>10} '
+              f'{"core/motion":>11} {"action":>7} {"action/core":>11} {"service":>7} {"service/core":>12}'
+              '   (rates in primitives/s)')
+        for task in args.tasks.split(','):
+            params = reaches(args.primitives)
+            raw = raw_steps_per_second(task)
+            motion = motion_bound(task, params)
+            core = core_rate(task, params)
+            action, service = ros_rates(client, task, params)
+            bound = raw / SUBSTEPS_PER_REACH
+            print(f'{task:<11} {raw:>9.0f} {bound:>7.1f} {motion:>7.1f} {core:>7.1f} {core / bound:>10.2f} '
+                  f'{core / motion:>11.2f} {action:>7.1f} {action / core:>11.2f} {service:>7.1f} '
+                  f'{service / core:>12.2f}', flush=True)
+    finally:
+        client.close()
+        sim.terminate()
+        sim.wait(10)
+
+
+if __name__ == '__main__':
+    main()

@@ -53,5 +53,6 @@ class RosClient:
 
     def close(self):
         self.executor.shutdown()
+        self._thread.join(timeout=10)     # a still-spinning thread at exit aborts the interpreter
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)

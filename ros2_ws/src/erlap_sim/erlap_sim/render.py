@@ -1,0 +1,76 @@
+"""Render an episode to PNG frames and an MP4, offscreen on CPU (MUJOCO_GL=osmesa).
+
+  scripts/render --task stack --seed 3 --out runs/render-stack            # the task's scripted oracle
+  scripts/render --task lift --sequence seq.json --out runs/render-lift    # [[type, [params...]], ...]
+
+One frame per control step (20 Hz); frames are written as frame_NNNN.png next to episode.mp4.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+
+os.environ.setdefault('MUJOCO_GL', 'osmesa')
+
+import imageio.v2 as imageio  # noqa: E402
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .env import PrimitiveEnv, PrimitiveError  # noqa: E402
+from .oracle import ORACLES  # noqa: E402
+
+
+def render_episode(env: PrimitiveEnv, seed: int, actions, out: Path, camera: str = 'front',
+                   size: tuple[int, int] = (480, 640)) -> dict:
+    """Execute ``actions`` [(type, params), ...] (or a callable obs -> iterator) and write the frames."""
+    out.mkdir(parents=True, exist_ok=True)
+    renderer = mujoco.Renderer(env.model, height=size[0], width=size[1])
+    frames: list[np.ndarray] = []
+
+    def snap(*_):
+        renderer.update_scene(env.data, camera=camera)
+        frames.append(renderer.render().copy())
+        return True
+
+    obs = env.reset(seed)
+    snap()
+    plan = actions(env, obs) if callable(actions) else actions
+    total, success, executed = 0.0, False, 0
+    for ptype, params in plan:
+        try:
+            result = env.step(int(ptype), np.asarray(params, dtype=float), on_control_step=snap)
+        except PrimitiveError as err:
+            print(f'stopped: {err.message}')
+            break
+        executed += 1
+        total += result.reward
+        success = result.success
+        if env.done:
+            break
+    renderer.close()
+    for i, frame in enumerate(frames):
+        imageio.imwrite(out / f'frame_{i:04d}.png', frame)
+    imageio.mimwrite(out / 'episode.mp4', frames, fps=20, macro_block_size=1)
+    return {'frames': len(frames), 'primitives': executed, 'return': total, 'success': success}
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--task', default='lift')
+    parser.add_argument('--reward-mode', default='dense')
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--sequence', help='JSON file [[type, [params...]], ...]; default: the oracle')
+    parser.add_argument('--camera', default='front')
+    parser.add_argument('--out', default='runs/render')
+    args = parser.parse_args(argv)
+    env = PrimitiveEnv(task=args.task, reward_mode=args.reward_mode)
+    actions = json.loads(Path(args.sequence).read_text()) if args.sequence else ORACLES[args.task]
+    summary = render_episode(env, args.seed, actions, Path(args.out), args.camera)
+    print(f'{args.out}: {summary}')
+
+
+if __name__ == '__main__':
+    main()

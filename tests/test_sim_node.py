@@ -141,4 +141,7 @@ def test_bad_reset_requests_are_reported(sim, ros):
     mode = ros.call(reset, ResetEpisode.Request(session='x', reward_mode='loud'))
     assert mode.error_code == PrimitiveResult.BAD_REQUEST
     assert ros.call(reset, reset_request(session='x')).error_code == PrimitiveResult.OK
+    # an existing session asking for an unknown task gets the same answer
+    again = ros.call(reset, ResetEpisode.Request(session='x', task='juggle'))
+    assert again.error_code == PrimitiveResult.UNKNOWN_TASK
     assert node.alive()

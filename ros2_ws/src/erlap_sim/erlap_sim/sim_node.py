@@ -97,8 +97,11 @@ class SimNode(Node):
                            reward_mode=request.reward_mode or self._param('reward_mode'),
                            library=request.library or self._param('library'),
                            max_execution_length=int(self._param('max_execution_length')))
+        if config.task not in TASKS:
+            raise PrimitiveError(ErrorCode.UNKNOWN_TASK,
+                                 f'unknown task {config.task!r}; known: {", ".join(sorted(TASKS))}')
         low, high = list(self._param('workspace_low')), list(self._param('workspace_high'))
-        if len(low) == 3 and len(high) == 3 and config.task in TASKS:
+        if len(low) == 3 and len(high) == 3:
             yaw = TASKS[config.task].workspace.yaw
             config.workspace = prim.Workspace(tuple(low), tuple(high), yaw)
         return config

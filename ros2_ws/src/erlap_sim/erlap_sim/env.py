@@ -92,6 +92,13 @@ class EnvConfig:
     home_noise: float = 0.02                    # rad of uniform noise on the initial joint angles
 
 
+def task_class(name: str) -> type[Task]:
+    """The Task class named ``name``; PrimitiveError(UNKNOWN_TASK) listing the known ones otherwise."""
+    if name not in TASKS:
+        raise PrimitiveError(ErrorCode.UNKNOWN_TASK, f'unknown task {name!r}; known: {", ".join(sorted(TASKS))}')
+    return TASKS[name]
+
+
 def scene_path(scene: str) -> str:
     return str(resources.files('erlap_sim') / 'assets' / scene)
 
@@ -103,16 +110,13 @@ class PrimitiveEnv:
         config = config or EnvConfig()
         for key, value in overrides.items():
             setattr(config, key, value)
-        if config.task not in TASKS:
-            raise PrimitiveError(ErrorCode.UNKNOWN_TASK,
-                                 f'unknown task {config.task!r}; known: {", ".join(sorted(TASKS))}')
+        task_cls = task_class(config.task)
         if config.reward_mode not in REWARD_MODES:
             raise PrimitiveError(ErrorCode.BAD_REQUEST,
                                  f'unknown reward mode {config.reward_mode!r}; use dense or sparse')
         if config.library not in prim.LIBRARIES:
             raise PrimitiveError(ErrorCode.BAD_REQUEST,
                                  f'unknown primitive library {config.library!r}; use {" or ".join(prim.LIBRARIES)}')
-        task_cls = TASKS[config.task]
         if config.reward_mode == 'dense' and not task_cls.dense:
             raise PrimitiveError(ErrorCode.BAD_REQUEST, f'task {config.task!r} has only a sparse reward')
         if config.max_execution_length < 1:

@@ -31,7 +31,7 @@ from sensor_msgs.msg import JointState
 
 from . import primitives as prim
 from .controller import ARM_JOINTS, FINGER_JOINTS
-from .env import EnvConfig, ErrorCode, PrimitiveEnv, PrimitiveError, StepResult
+from .env import EnvConfig, ErrorCode, PrimitiveEnv, PrimitiveError, StepResult, task_class
 from .tasks import TASKS
 
 
@@ -97,13 +97,10 @@ class SimNode(Node):
                            reward_mode=request.reward_mode or self._param('reward_mode'),
                            library=request.library or self._param('library'),
                            max_execution_length=int(self._param('max_execution_length')))
-        if config.task not in TASKS:
-            raise PrimitiveError(ErrorCode.UNKNOWN_TASK,
-                                 f'unknown task {config.task!r}; known: {", ".join(sorted(TASKS))}')
+        task = task_class(config.task)
         low, high = list(self._param('workspace_low')), list(self._param('workspace_high'))
-        if len(low) == 3 and len(high) == 3:
-            yaw = TASKS[config.task].workspace.yaw
-            config.workspace = prim.Workspace(tuple(low), tuple(high), yaw)
+        config.workspace = (prim.Workspace(tuple(low), tuple(high), task.workspace.yaw)
+                            if len(low) == 3 and len(high) == 3 else task.workspace)
         return config
 
     def _on_reset(self, request: ResetEpisode.Request, response: ResetEpisode.Response):
@@ -121,10 +118,7 @@ class SimNode(Node):
                     self._sessions[name] = session
             with session.lock:
                 env = session.env
-                if (env.config.task, env.config.reward_mode, env.config.library,
-                        env.config.max_execution_length, env.workspace) != (
-                        config.task, config.reward_mode, config.library, config.max_execution_length,
-                        config.workspace or TASKS[config.task].workspace):
+                if env.config != config:      # another task, mode, library, cap or workspace
                     env = session.env = PrimitiveEnv(config)
                 if request.seed >= 0:
                     seed = int(request.seed) % 2**32

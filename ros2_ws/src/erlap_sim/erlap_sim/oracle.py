@@ -8,7 +8,7 @@ learner would.
 from __future__ import annotations
 
 import math
-from typing import Iterator
+from typing import Callable, Iterable, Iterator
 
 import numpy as np
 
@@ -16,6 +16,7 @@ from . import primitives as prim
 from .env import PrimitiveEnv, PrimitiveError, StepResult
 
 Action = tuple[int, np.ndarray]
+Policy = Callable[[PrimitiveEnv, np.ndarray], Iterable[Action]]   # (env, first observation) -> actions
 
 
 def _field(env: PrimitiveEnv, obs: np.ndarray, name: str) -> np.ndarray:
@@ -64,17 +65,19 @@ def pick_place(env: PrimitiveEnv, obs: np.ndarray) -> Iterator[Action]:
 ORACLES = {'lift': lift, 'stack': stack, 'pick_place': pick_place}
 
 
-def run_episode(env: PrimitiveEnv, seed: int) -> tuple[bool, float, list[Action]]:
-    """Run the task's oracle for one episode; returns (success, return, executed actions)."""
+def run_episode(env: PrimitiveEnv, seed: int, policy: Policy | None = None,
+                on_control_step: Callable[[int, int], bool] | None = None) -> tuple[bool, float, list[Action]]:
+    """Run ``policy`` (default: the task's oracle) for one episode; returns (success, return, executed
+    actions). The episode stops at its end or at the first primitive the env refuses."""
     obs = env.reset(seed)
-    policy = ORACLES[env.config.task](env, obs)
+    plan = (policy or ORACLES[env.config.task])(env, obs)
     total, executed, success = 0.0, [], False
-    for action in policy:
+    for ptype, params in plan:
         try:
-            result: StepResult = env.step(*action)
+            result: StepResult = env.step(int(ptype), np.asarray(params, dtype=float), on_control_step)
         except PrimitiveError:
             break
-        executed.append(action)
+        executed.append((ptype, params))
         total += result.reward
         success = result.success
         if env.done:

@@ -19,13 +19,13 @@ import imageio.v2 as imageio  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .env import PrimitiveEnv, PrimitiveError  # noqa: E402
-from .oracle import ORACLES  # noqa: E402
+from .env import PrimitiveEnv  # noqa: E402
+from .oracle import ORACLES, Policy, run_episode  # noqa: E402
 
 
-def render_episode(env: PrimitiveEnv, seed: int, actions, out: Path, camera: str = 'front',
+def render_episode(env: PrimitiveEnv, seed: int, policy: Policy | None, out: Path, camera: str = 'front',
                    size: tuple[int, int] = (480, 640)) -> dict:
-    """Execute ``actions`` [(type, params), ...] (or a callable obs -> iterator) and write the frames."""
+    """Run ``policy`` (default: the task's oracle) through oracle.run_episode, one frame per control step."""
     out.mkdir(parents=True, exist_ok=True)
     renderer = mujoco.Renderer(env.model, height=size[0], width=size[1])
     frames: list[np.ndarray] = []
@@ -35,26 +35,16 @@ def render_episode(env: PrimitiveEnv, seed: int, actions, out: Path, camera: str
         frames.append(renderer.render().copy())
         return True
 
-    obs = env.reset(seed)
-    snap()
-    plan = actions(env, obs) if callable(actions) else actions
-    total, success, executed = 0.0, False, 0
-    for ptype, params in plan:
-        try:
-            result = env.step(int(ptype), np.asarray(params, dtype=float), on_control_step=snap)
-        except PrimitiveError as err:
-            print(f'stopped: {err.message}')
-            break
-        executed += 1
-        total += result.reward
-        success = result.success
-        if env.done:
-            break
+    def first_frame_then(env, obs):
+        snap()                       # the state after reset, before any primitive
+        return (policy or ORACLES[env.config.task])(env, obs)
+
+    success, total, executed = run_episode(env, seed, first_frame_then, on_control_step=snap)
     renderer.close()
     for i, frame in enumerate(frames):
         imageio.imwrite(out / f'frame_{i:04d}.png', frame)
     imageio.mimwrite(out / 'episode.mp4', frames, fps=20, macro_block_size=1)
-    return {'frames': len(frames), 'primitives': executed, 'return': total, 'success': success}
+    return {'frames': len(frames), 'primitives': len(executed), 'return': total, 'success': success}
 
 
 def main(argv=None) -> None:
@@ -67,8 +57,11 @@ def main(argv=None) -> None:
     parser.add_argument('--out', default='runs/render')
     args = parser.parse_args(argv)
     env = PrimitiveEnv(task=args.task, reward_mode=args.reward_mode)
-    actions = json.loads(Path(args.sequence).read_text()) if args.sequence else ORACLES[args.task]
-    summary = render_episode(env, args.seed, actions, Path(args.out), args.camera)
+    policy = None
+    if args.sequence:
+        sequence = json.loads(Path(args.sequence).read_text())
+        policy = lambda _env, _obs: sequence  # noqa: E731  (a fixed sequence ignores the observation)
+    summary = render_episode(env, args.seed, policy, Path(args.out), args.camera)
     print(f'{args.out}: {summary}')
 
 

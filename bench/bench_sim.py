@@ -65,11 +65,17 @@ def motion_bound(task: str, params, per_episode: int = 7) -> float:
     """Primitives/s of replaying the core's servo commands with mj_step alone."""
     env = PrimitiveEnv(task=task)
     episodes: list[list[np.ndarray]] = []
-    for i, p in enumerate(params):
-        if i % per_episode == 0:
-            env.reset(i // per_episode)
-            episodes.append([])
-        env.step(prim.REACH, p, on_control_step=lambda *_: episodes[-1].append(env.data.ctrl.copy()) or True)
+
+    def reset_and_record(seed):
+        env.reset(seed)
+        episodes.append([])
+
+    def record(_done, _total):
+        episodes[-1].append(env.data.ctrl.copy())
+        return True
+
+    primitives_per_second(reset_and_record, lambda p: env.step(prim.REACH, p, on_control_step=record), params,
+                          per_episode)
     substeps = env.controller.substeps
     elapsed = 0.0
     for seed, commands in enumerate(episodes):

@@ -38,6 +38,10 @@ def _pose(env: PrimitiveEnv, ptype: int, xyz, yaw: float) -> Action:
     return ptype, spec.normalize(np.array([*xyz, yaw]))
 
 
+def reach(env: PrimitiveEnv, obs: np.ndarray) -> Iterator[Action]:
+    yield _pose(env, prim.REACH, _field(env, obs, 'target_pos'), 0.0)
+
+
 def lift(env: PrimitiveEnv, obs: np.ndarray) -> Iterator[Action]:
     cube, quat = _field(env, obs, 'cube_pos'), _field(env, obs, 'cube_quat')
     yield _pose(env, prim.GRASP, cube, _box_yaw(quat))
@@ -62,7 +66,7 @@ def pick_place(env: PrimitiveEnv, obs: np.ndarray) -> Iterator[Action]:
     yield _pose(env, prim.REACH, [target[0], target[1], target[2] + 0.2], 0.0)
 
 
-ORACLES = {'lift': lift, 'stack': stack, 'pick_place': pick_place}
+ORACLES = {'reach': reach, 'lift': lift, 'stack': stack, 'pick_place': pick_place}
 
 
 def run_episode(env: PrimitiveEnv, seed: int, policy: Policy | None = None,

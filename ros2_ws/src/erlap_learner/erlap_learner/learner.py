@@ -1,0 +1,394 @@
+"""The RL side of ERLAP without ROS: episodes (Algorithm 1 lines 4-14), replay, training, state, evaluation.
+
+The learner talks to an environment through ``PrimitiveEnvironment``: ``EmbeddedEnv`` runs the MuJoCo core
+in-process (evaluation, tests); the learner node provides one over the sim node's StepPrimitive service.
+Training overlaps primitive execution: while a remote primitive runs, the learner spends its update
+budget (the update-to-data ratio) instead of waiting.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import deque
+from dataclasses import asdict, dataclass, field, fields
+from typing import Callable, Protocol
+
+import numpy as np
+
+from . import checkpoint
+from .policies import ActionSpace
+from .replay import SAMPLING_MODES, ReplayBuffer
+from .sac import HierarchicalSAC, SACConfig
+
+CAP_EXCEEDED = 7     # erlap_msgs/PrimitiveResult.CAP_EXCEEDED: the episode ended, nothing moved
+
+
+class EpisodeAborted(RuntimeError):
+    """The executor failed mid-episode (died, restarted, refused a primitive)."""
+
+
+@dataclass(frozen=True)
+class EnvInfo:
+    """What the learner needs of a task spec: sizes of the spaces, lengths l, the cap L."""
+    task: str
+    reward_mode: str
+    library: str
+    obs_dim: int
+    space: ActionSpace
+    execution_lengths: tuple[int, ...]     # l per type, in space order
+    max_execution_length: int
+
+
+@dataclass
+class StepOutcome:
+    observation: np.ndarray
+    reward: float
+    success: bool
+    terminal: bool
+    truncated: bool
+    execution_length: int
+    episode_length: int
+    error_code: int = 0
+    error_message: str = ''
+
+
+class PrimitiveEnvironment(Protocol):
+    def reset(self, seed: int) -> tuple[np.ndarray, EnvInfo]: ...
+
+    def step(self, ptype: int, params: np.ndarray,
+             while_waiting: Callable[[], bool] | None = None) -> StepOutcome:
+        """Execute one primitive. A remote env calls ``while_waiting()`` until the answer arrives or it
+        returns False (nothing left to do); raises ConnectionError when the executor is unreachable."""
+        ...
+
+
+class EmbeddedEnv:
+    """The MuJoCo core of erlap_sim in this process."""
+
+    def __init__(self, task: str = 'lift', reward_mode: str = 'dense', library: str = 'primitives',
+                 max_execution_length: int = 150):
+        from erlap_sim.env import EnvConfig, PrimitiveEnv     # the sim core is plain Python, no ROS
+        self.env = PrimitiveEnv(EnvConfig(task=task, reward_mode=reward_mode, library=library,
+                                          max_execution_length=max_execution_length))
+        spec = self.env.spec
+        types = tuple(p.type for p in spec.primitives)
+        self.info = EnvInfo(task, reward_mode, library, spec.observation_dim,
+                            ActionSpace(types, tuple(p.param_dim for p in spec.primitives)),
+                            tuple(p.execution_length for p in spec.primitives), spec.max_execution_length)
+
+    def reset(self, seed: int):
+        return self.env.reset(seed), self.info
+
+    def step(self, ptype, params, while_waiting=None):
+        from erlap_sim.env import PrimitiveError
+        try:
+            r = self.env.step(ptype, params)
+        except PrimitiveError as err:
+            obs = self.env.observation
+            return StepOutcome(obs, 0.0, False, False, False, 0, self.env.episode_length, int(err.code), str(err))
+        return StepOutcome(r.observation, r.reward, r.success, r.terminal, r.truncated, r.execution_length,
+                           r.episode_length)
+
+
+@dataclass
+class Experience:
+    """One executed primitive, as stored in D and published on /erlap/experience."""
+    episode_id: str
+    step: int
+    state: np.ndarray
+    ptype: int
+    params: np.ndarray
+    reward: float
+    next_state: np.ndarray
+    terminal: bool
+    truncated: bool          # the episode ended here without a terminal state (cap, error, sequence over)
+    success: bool
+    execution_length: int
+    source: str = 'rl'
+
+    @property
+    def episode_end(self) -> bool:
+        return self.terminal or self.truncated
+
+
+@dataclass
+class EpisodeRecord:
+    """S_RL of one finished episode with its fitness f (Algorithm 1 lines 11-14)."""
+    episode_id: str
+    seed: int
+    primitives: list[tuple[int, np.ndarray]]
+    fitness: float
+    success: bool
+    execution_length: int
+
+
+@dataclass
+class LearnerConfig:
+    """The learner's own settings (the SAC ones are in SACConfig); ROS parameters of the same names."""
+    seed: int = 0
+    total_env_steps: int = 0          # RL primitives to execute; 0 = until stopped
+    warmup_steps: int = 500           # uniformly random primitives before the policy acts
+    learning_starts: int = 500        # transitions in D before the first update
+    updates_per_step: float = 1.0     # update-to-data ratio: gradient updates per RL primitive
+    buffer_size: int = 300_000
+    replay_mode: str = 'uniform'      # uniform | per (MAPLE+PER: half successful, half failed experience)
+    recent_window: int = 50           # episodes in the recent success rate and return
+
+    def __post_init__(self):
+        if self.replay_mode not in SAMPLING_MODES:
+            raise ValueError(f'unknown replay_mode {self.replay_mode!r}; use {" or ".join(SAMPLING_MODES)}')
+
+    @classmethod
+    def from_dict(cls, values: dict) -> 'LearnerConfig':
+        known = {f.name for f in fields(cls)}
+        return cls(**{k: v for k, v in values.items() if k in known})
+
+
+@dataclass
+class Counters:
+    env_steps: int = 0            # RL primitives executed
+    low_level_steps: int = 0      # sum of their execution lengths
+    episodes: int = 0
+    updates: int = 0
+    external_transitions: int = 0  # transitions received from the evolver
+    recent_success: deque = field(default_factory=lambda: deque(maxlen=50))
+    recent_return: deque = field(default_factory=lambda: deque(maxlen=50))
+
+
+class Learner:
+    def __init__(self, info: EnvInfo, config: LearnerConfig | None = None, sac: SACConfig | None = None,
+                 on_experience: Callable[[Experience], None] | None = None,
+                 on_episode: Callable[[EpisodeRecord], None] | None = None):
+        self.info = info
+        self.config = config = config or LearnerConfig()
+        self.sac_config = sac or SACConfig()
+        self.rng = np.random.default_rng(config.seed)
+        self.agent = HierarchicalSAC(info.obs_dim, info.space, self.sac_config, seed=config.seed)
+        self.buffer = ReplayBuffer(config.buffer_size, info.obs_dim, info.space.max_dim, config.replay_mode,
+                                   seed=config.seed)
+        self.counters = Counters(recent_success=deque(maxlen=config.recent_window),
+                                 recent_return=deque(maxlen=config.recent_window))
+        self.on_experience = on_experience or (lambda e: None)
+        self.on_episode = on_episode or (lambda e: None)
+        self.lock = threading.RLock()     # agent and buffer are shared with the node's callbacks
+        self.update_budget = 0.0
+        self.last_update = None
+
+    # -- acting -------------------------------------------------------------------------------------
+    def choose(self, obs: np.ndarray) -> tuple[int, np.ndarray]:
+        """Uniform random primitives during warm-up, then Algorithm 1 lines 6-7."""
+        if self.counters.env_steps < self.config.warmup_steps:
+            index = int(self.rng.integers(self.info.space.n_types))
+            params = self.rng.uniform(-1, 1, self.info.space.param_dims[index]).astype(np.float32)
+            return self.info.space.types[index], params
+        with self.lock:
+            return self.agent.act(obs)
+
+    def instantiate(self, obs: np.ndarray, ptype: int, deterministic: bool = False) -> np.ndarray:
+        with self.lock:
+            return self.agent.instantiate(obs, ptype, deterministic)
+
+    def episode_seed(self, episode: int) -> int:
+        return (self.config.seed * 1_000_003 + episode) % 2**31
+
+    def run_episode(self, env: PrimitiveEnvironment) -> EpisodeRecord:
+        """One RL episode (Algorithm 1 lines 4-14). Each transition enters D when the next step shows whether
+        the episode ended after it, so its terminal/truncated flags are final when it is stored."""
+        c = self.counters
+        seed = self.episode_seed(c.episodes)
+        episode_id = f'rl-{self.config.seed}-{c.episodes}'
+        obs, info = env.reset(seed)
+        lengths = dict(zip(info.space.types, info.execution_lengths))
+        sequence: list[tuple[int, np.ndarray]] = []
+        fitness, length, success = 0.0, 0, False
+        pending: Experience | None = None
+        failure = ''
+        while True:
+            ptype, params = self.choose(obs)
+            if length + lengths[ptype] > info.max_execution_length:
+                break      # the primitive that would cross the cap L is dropped (as MAPLE does)
+            try:
+                out = env.step(ptype, params, while_waiting=self.train_step_if_due)
+            except ConnectionError as err:
+                failure = str(err)
+                break
+            if out.error_code == CAP_EXCEEDED:
+                break
+            if out.error_code:
+                failure = f'the executor refused a primitive (code {out.error_code}): {out.error_message}'
+                break
+            if pending is not None:
+                self.store(pending)
+            pending = Experience(episode_id, len(sequence), obs, ptype, params, out.reward, out.observation,
+                                 out.terminal, out.truncated, out.success, out.execution_length)
+            sequence.append((ptype, params))
+            fitness += out.reward        # Algorithm 1 line 12
+            length += out.execution_length
+            success = success or out.success
+            c.env_steps += 1
+            c.low_level_steps += out.execution_length
+            self.update_budget += self.config.updates_per_step
+            obs = out.observation
+            if out.terminal or out.truncated:
+                break
+        if pending is not None:
+            if not pending.episode_end:
+                pending.truncated = True     # ended by the cap check above: bootstrap, but close the episode
+            self.store(pending)
+        if failure:
+            raise EpisodeAborted(failure)     # what was executed is stored; the episode does not count
+        self.train_due()
+        c.episodes += 1
+        c.recent_success.append(float(success))
+        c.recent_return.append(fitness)
+        record = EpisodeRecord(episode_id, seed, sequence, fitness, success, length)
+        self.on_episode(record)
+        return record
+
+    def store(self, e: Experience) -> None:
+        with self.lock:
+            self.buffer.add(e.state, self.info.space.index(e.ptype), e.params, e.reward, e.next_state,
+                            e.terminal, e.episode_end, e.success, e.source, e.episode_id)
+        self.on_experience(e)
+
+    def add_external(self, e: Experience) -> None:
+        """A transition executed by the evolver (source p_s or p_d) enters D (paper: every executed
+        transition, RL or EA, goes to D). It is not republished: its publisher already did."""
+        with self.lock:
+            self.buffer.add(e.state, self.info.space.index(e.ptype), e.params, e.reward, e.next_state,
+                            e.terminal, e.episode_end, e.success, e.source, e.episode_id)
+            self.counters.external_transitions += 1
+
+    # -- learning -----------------------------------------------------------------------------------
+    def train_step_if_due(self) -> bool:
+        """One update if the update-to-data budget allows it; False when there is nothing to do."""
+        if self.update_budget < 1.0 or len(self.buffer) < self.config.learning_starts:
+            return False
+        with self.lock:
+            self.last_update = self.agent.update(self.buffer.sample(self.sac_config.batch_size))
+        self.update_budget -= 1.0
+        self.counters.updates += 1
+        return True
+
+    def train_due(self) -> None:
+        while self.train_step_if_due():
+            pass
+        if len(self.buffer) < self.config.learning_starts:
+            self.update_budget = 0.0     # no debt accumulates before learning starts
+
+    def done(self) -> bool:
+        return 0 < self.config.total_env_steps <= self.counters.env_steps
+
+    # -- reporting ----------------------------------------------------------------------------------
+    def recent_success_rate(self) -> float:
+        s = self.counters.recent_success
+        return float(np.mean(s)) if s else 0.0
+
+    def recent_return(self) -> float:
+        r = self.counters.recent_return
+        return float(np.mean(r)) if r else 0.0
+
+    # -- state --------------------------------------------------------------------------------------
+    def state_dict(self, include_buffer: bool = True) -> dict:
+        c = self.counters
+        with self.lock:
+            state = {
+                'meta': {'task': self.info.task, 'reward_mode': self.info.reward_mode,
+                         'library': self.info.library, 'obs_dim': self.info.obs_dim,
+                         'types': list(self.info.space.types), 'param_dims': list(self.info.space.param_dims),
+                         'execution_lengths': list(self.info.execution_lengths),
+                         'max_execution_length': self.info.max_execution_length},
+                'config': asdict(self.config), 'sac_config': asdict(self.sac_config),
+                'agent': self.agent.state_dict(),
+                'counters': {'env_steps': c.env_steps, 'low_level_steps': c.low_level_steps,
+                             'episodes': c.episodes, 'updates': c.updates,
+                             'external_transitions': c.external_transitions,
+                             'recent_success': list(c.recent_success), 'recent_return': list(c.recent_return)},
+                'update_budget': self.update_budget,
+                'rng': checkpoint.rng_state(self.rng),
+            }
+            if include_buffer:
+                state['buffer'] = self.buffer.state_dict()
+            return state
+
+    def load_state_dict(self, state: dict) -> None:
+        meta = state['meta']
+        if (meta['obs_dim'], tuple(meta['types']), tuple(meta['param_dims'])) != \
+                (self.info.obs_dim, self.info.space.types, self.info.space.param_dims):
+            raise ValueError(f'checkpoint is for task {meta["task"]!r} ({meta["library"]}, obs {meta["obs_dim"]}, '
+                             f'types {meta["types"]}), not {self.info.task!r} ({self.info.library}, obs '
+                             f'{self.info.obs_dim}, types {list(self.info.space.types)})')
+        with self.lock:
+            self.config.seed = state['config']['seed']      # episode seeds and ids continue the saved run
+            self.agent.load_state_dict(state['agent'])
+            c, saved = self.counters, state['counters']
+            c.env_steps, c.low_level_steps = saved['env_steps'], saved['low_level_steps']
+            c.episodes, c.updates = saved['episodes'], saved['updates']
+            c.external_transitions = saved['external_transitions']
+            c.recent_success.clear(), c.recent_success.extend(saved['recent_success'])
+            c.recent_return.clear(), c.recent_return.extend(saved['recent_return'])
+            self.update_budget = state['update_budget']
+            checkpoint.set_rng_state(state['rng'], self.rng)
+            if 'buffer' in state:
+                self.buffer.load_state_dict(state['buffer'])
+
+
+def agent_from_checkpoint(state: dict) -> tuple[HierarchicalSAC, EnvInfo]:
+    """The trained networks of a checkpoint, for evaluation and rendering."""
+    meta = state['meta']
+    info = EnvInfo(meta['task'], meta['reward_mode'], meta['library'], meta['obs_dim'],
+                   ActionSpace(tuple(meta['types']), tuple(meta['param_dims'])),
+                   tuple(meta['execution_lengths']), meta['max_execution_length'])
+    agent = HierarchicalSAC(info.obs_dim, info.space, SACConfig.from_dict(state['sac_config']))
+    agent.load_state_dict(state['agent'])
+    return agent, info
+
+
+@dataclass
+class EvaluationEpisode:
+    seed: int
+    success: bool
+    ret: float
+    primitives: int
+    execution_length: int
+
+
+def evaluate(agent: HierarchicalSAC, env: PrimitiveEnvironment, episodes: int = 100, first_seed: int = 10**6,
+             deterministic: bool = True) -> list[EvaluationEpisode]:
+    """Run the policy (argmax type, mean parameters) on ``episodes`` seeds unseen in training."""
+    results = []
+    for k in range(episodes):
+        seed = first_seed + k
+        obs, info = env.reset(seed)
+        lengths = dict(zip(info.space.types, info.execution_lengths))
+        ret, length, count, success = 0.0, 0, 0, False
+        while True:
+            ptype, params = agent.act(obs, deterministic)
+            if length + lengths[ptype] > info.max_execution_length:
+                break
+            out = env.step(ptype, params)
+            if out.error_code:
+                break
+            ret += out.reward
+            length += out.execution_length
+            count += 1
+            success = success or out.success
+            obs = out.observation
+            if out.terminal or out.truncated:
+                break
+        results.append(EvaluationEpisode(seed, success, ret, count, length))
+    return results
+
+
+class RateMeter:
+    """Events per second over the last report period."""
+
+    def __init__(self):
+        self.t, self.n = time.monotonic(), 0
+
+    def rate(self, total: int) -> float:
+        now = time.monotonic()
+        r = (total - self.n) / max(now - self.t, 1e-9)
+        self.t, self.n = now, total
+        return r

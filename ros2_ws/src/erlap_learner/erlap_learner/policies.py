@@ -1,0 +1,147 @@
+"""Networks of the hierarchical policy: task network, parameter networks, twin critics.
+
+Every primitive type has its own parameter network pi_p^a and the critics are a pair, but each family is
+stored as one stack of weights (``StackedLinear``) and evaluated in one batched matrix product. That is
+what lets the SAC losses take the exact expectation over all types without a Python loop over types.
+
+Parameters of types with fewer dimensions than the largest are padded: a constant mask zeroes the
+padding in the actions fed to the critic and removes it from the log-probabilities.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+LOG_STD_MIN, LOG_STD_MAX = -5.0, 2.0      # SAC's usual clamp of the Gaussian's log standard deviation
+
+
+@dataclass(frozen=True)
+class ActionSpace:
+    """The discrete-continuous action space of Eq. 1: types a with parameter dimensions d_a."""
+    types: tuple[int, ...]          # erlap_msgs Primitive type constants, in network output order
+    param_dims: tuple[int, ...]     # d_a per type
+
+    @property
+    def n_types(self) -> int:
+        return len(self.types)
+
+    @property
+    def max_dim(self) -> int:
+        return max(self.param_dims)
+
+    def mask(self) -> torch.Tensor:
+        """(n_types, max_dim) with 1 where a type has a real parameter, 0 on padding."""
+        dims = torch.tensor(self.param_dims)
+        return (torch.arange(self.max_dim)[None, :] < dims[:, None]).float()
+
+    def index(self, ptype: int) -> int:
+        return self.types.index(ptype)
+
+
+class StackedLinear(nn.Module):
+    """``k`` independent linear layers applied in one batched matmul: (k, B, in) -> (k, B, out)."""
+
+    def __init__(self, k: int, in_features: int, out_features: int):
+        super().__init__()
+        self.weight = nn.Parameter(torch.empty(k, in_features, out_features))
+        self.bias = nn.Parameter(torch.empty(k, 1, out_features))
+        bound = 1.0 / math.sqrt(in_features)    # nn.Linear's default initialization, per member
+        nn.init.uniform_(self.weight, -bound, bound)
+        nn.init.uniform_(self.bias, -bound, bound)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.baddbmm(self.bias, x, self.weight)
+
+
+class StackedMLP(nn.Module):
+    """``k`` MLPs with ReLU hidden layers, evaluated together."""
+
+    def __init__(self, k: int, in_features: int, hidden: tuple[int, ...], out_features: int):
+        super().__init__()
+        sizes = (in_features, *hidden, out_features)
+        self.layers = nn.ModuleList(StackedLinear(k, a, b) for a, b in zip(sizes[:-1], sizes[1:]))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        for layer in self.layers[:-1]:
+            x = F.relu(layer(x))
+        return self.layers[-1](x)
+
+
+def mlp(in_features: int, hidden: tuple[int, ...], out_features: int) -> nn.Sequential:
+    sizes = (in_features, *hidden)
+    layers: list[nn.Module] = []
+    for a, b in zip(sizes[:-1], sizes[1:]):
+        layers += [nn.Linear(a, b), nn.ReLU()]
+    layers.append(nn.Linear(sizes[-1], out_features))
+    return nn.Sequential(*layers)
+
+
+class TaskNetwork(nn.Module):
+    """pi_a(a|s): logits of a categorical distribution over primitive types."""
+
+    def __init__(self, obs_dim: int, space: ActionSpace, hidden: tuple[int, ...]):
+        super().__init__()
+        self.net = mlp(obs_dim, hidden, space.n_types)
+
+    def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(probabilities, log-probabilities), each (B, n_types)."""
+        log_probs = F.log_softmax(self.net(obs), dim=-1)
+        return log_probs.exp(), log_probs
+
+
+class ParameterNetworks(nn.Module):
+    """pi_p^a(x|s) for every type a at once: tanh-squashed diagonal Gaussians over each type's own dims."""
+
+    def __init__(self, obs_dim: int, space: ActionSpace, hidden: tuple[int, ...]):
+        super().__init__()
+        self.n_types, self.max_dim = space.n_types, space.max_dim
+        self.net = StackedMLP(space.n_types, obs_dim, hidden, 2 * space.max_dim)
+        self.register_buffer('mask', space.mask())
+
+    def distribution(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Mean and log-std of the pre-tanh Gaussian of every type, each (n_types, B, max_dim)."""
+        out = self.net(obs.unsqueeze(0).expand(self.n_types, -1, -1))
+        mean, log_std = out.chunk(2, dim=-1)
+        return mean, log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
+
+    def forward(self, obs: torch.Tensor, deterministic: bool = False) -> tuple[torch.Tensor, torch.Tensor]:
+        """Reparameterized sample x of every type and its log pi_p^a(x|s): (n_types, B, max_dim), (n_types, B).
+
+        Padding dims of x are 0 and contribute nothing to the log-probability.
+        """
+        mean, log_std = self.distribution(obs)
+        u = mean if deterministic else mean + log_std.exp() * torch.randn_like(mean)
+        x = torch.tanh(u)
+        # log N(u; mean, std) minus the tanh Jacobian log(1 - tanh(u)^2), written stably
+        normal = -0.5 * ((u - mean) / log_std.exp()) ** 2 - log_std - 0.5 * math.log(2 * math.pi)
+        log_jacobian = 2.0 * (math.log(2.0) - u - F.softplus(-2.0 * u))
+        mask = self.mask[:, None, :]
+        log_prob = ((normal - log_jacobian) * mask).sum(-1)
+        return x * mask, log_prob
+
+
+class TwinCritic(nn.Module):
+    """Q_theta1, Q_theta2 (s, xi) with xi = (one-hot a, x): two critics in one stacked network."""
+
+    def __init__(self, obs_dim: int, space: ActionSpace, hidden: tuple[int, ...]):
+        super().__init__()
+        self.n_types = space.n_types
+        self.net = StackedMLP(2, obs_dim + space.n_types + space.max_dim, hidden, 1)
+
+    def forward(self, obs: torch.Tensor, type_index: torch.Tensor, params: torch.Tensor) -> torch.Tensor:
+        """Q of both critics, (2, B), for types given as indices (B,) and padded params (B, max_dim)."""
+        xi = torch.cat([obs, F.one_hot(type_index, self.n_types).to(obs.dtype), params], dim=-1)
+        return self.net(xi.unsqueeze(0).expand(2, -1, -1)).squeeze(-1)
+
+    def all_types(self, obs: torch.Tensor, params: torch.Tensor) -> torch.Tensor:
+        """Q of both critics for every type a with its own params: obs (B, D), params (n_types, B, max_dim)
+        -> (2, n_types, B). One batched pass over n_types * B rows."""
+        n, batch = params.shape[0], obs.shape[0]
+        type_index = torch.arange(n, device=obs.device).repeat_interleave(batch)
+        q = self.forward(obs.repeat(n, 1), type_index, params.reshape(n * batch, -1))
+        return q.view(2, n, batch)

@@ -1,0 +1,214 @@
+"""Hierarchical SAC over parameterized primitives (ERLAP paper, Eqs. 2-4).
+
+The task network pi_a(a|s) picks a primitive type, the parameter network pi_p^a(x|s) of that type picks
+its parameters, twin critics Q(s, xi) judge xi = (one-hot a, x). Two temperatures, alpha_t for the
+discrete choice and alpha_p for the parameters, are tuned to target entropies as in SAC.
+
+Every expectation over types E_{a ~ pi_a} in Eqs. 2-4 is computed exactly: all types' parameters are
+sampled and scored in one batched pass and weighted by pi_a(a|s) (see ``policies``).
+With a one-type library (the ``atomic`` primitive) the same code is flat SAC: pi_a is then certain and
+alpha_t has nothing to tune.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+import torch
+
+from .policies import ActionSpace, ParameterNetworks, TaskNetwork, TwinCritic
+
+
+@dataclass
+class SACConfig:
+    """Hyperparameters; every field is also a ROS parameter of the learner node (``sac.<name>``)."""
+    hidden: tuple[int, ...] = (256, 256)     # hidden layer sizes of every network
+    batch_size: int = 256
+    gamma: float = 0.9                       # discount per primitive: episodes are 2-20 primitives long
+    tau: float = 0.005                       # Polyak rate of the target critics
+    actor_lr: float = 1e-3                   # task and parameter networks
+    critic_lr: float = 1e-3
+    alpha_lr: float = 1e-3
+    initial_alpha: float = 0.2               # both temperatures start here
+    # target entropies: H_t = type_entropy_scale * log(n_types) (a fraction of the uniform choice's),
+    # H_p^a = param_entropy_per_dim * d_a (SAC's -dim(A) heuristic per type)
+    type_entropy_scale: float = 0.5
+    param_entropy_per_dim: float = -1.0
+    # The sims end an episode on success. With a dense reward, ending early would then pay less than
+    # hovering near the goal, so a terminal success state is treated as absorbing: it keeps paying
+    # success_reward per step, worth success_reward * gamma / (1 - gamma) after it (as if the episode ran
+    # on with the goal held, the way robosuite's fixed-horizon episodes do). 0 disables it.
+    success_reward: float = 1.0
+
+    @classmethod
+    def from_dict(cls, values: dict) -> 'SACConfig':
+        known = {f.name for f in fields(cls)}
+        unknown = set(values) - known
+        if unknown:
+            raise ValueError(f'unknown SAC settings {sorted(unknown)}; known: {sorted(known)}')
+        values = dict(values)
+        if 'hidden' in values:
+            values['hidden'] = tuple(int(h) for h in values['hidden'])
+        return cls(**values)
+
+
+@dataclass
+class Batch:
+    """A minibatch from D as tensors: types as indices into the ActionSpace, params padded to max_dim."""
+    obs: torch.Tensor           # (B, D)
+    type_index: torch.Tensor    # (B,) int64
+    params: torch.Tensor        # (B, max_dim), zeros on padding
+    reward: torch.Tensor        # (B,)
+    next_obs: torch.Tensor      # (B, D)
+    terminal: torch.Tensor      # (B,) 1.0 where s' is terminal (no bootstrap); truncation bootstraps
+
+
+@dataclass
+class UpdateInfo:
+    critic_loss: float
+    task_loss: float
+    param_loss: float
+    alpha_type: float
+    alpha_param: float
+    type_entropy: float
+    q_mean: float
+
+
+class HierarchicalSAC:
+    def __init__(self, obs_dim: int, space: ActionSpace, config: SACConfig | None = None, seed: int = 0):
+        self.config = config = config or SACConfig()
+        self.space, self.obs_dim = space, obs_dim
+        torch.manual_seed(seed)
+        self.task_net = TaskNetwork(obs_dim, space, config.hidden)
+        self.param_nets = ParameterNetworks(obs_dim, space, config.hidden)
+        self.critic = TwinCritic(obs_dim, space, config.hidden)
+        self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
+        self.log_alpha_type = torch.tensor(math.log(config.initial_alpha), requires_grad=True)
+        self.log_alpha_param = torch.tensor(math.log(config.initial_alpha), requires_grad=True)
+        self.target_entropy_type = config.type_entropy_scale * math.log(space.n_types)
+        self.target_entropy_param = config.param_entropy_per_dim * torch.tensor(space.param_dims,
+                                                                                dtype=torch.float32)
+        self.actor_optimizer = torch.optim.Adam([*self.task_net.parameters(), *self.param_nets.parameters()],
+                                                lr=config.actor_lr)
+        self.critic_optimizer = torch.optim.Adam(self.critic.parameters(), lr=config.critic_lr)
+        self.alpha_optimizer = torch.optim.Adam([self.log_alpha_type, self.log_alpha_param], lr=config.alpha_lr)
+        self.updates = 0
+
+    @property
+    def alpha_type(self) -> float:
+        return float(self.log_alpha_type.detach().exp())
+
+    @property
+    def alpha_param(self) -> float:
+        return float(self.log_alpha_param.detach().exp())
+
+    # -- acting -------------------------------------------------------------------------------------
+    @torch.no_grad()
+    def act(self, obs: np.ndarray, deterministic: bool = False) -> tuple[int, np.ndarray]:
+        """Algorithm 1 lines 6-7: a ~ pi_a(.|s), x ~ pi_p^a(.|s); deterministic = argmax type, mean params.
+        Returns the erlap_msgs type constant and the type's own (unpadded) parameters."""
+        s = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
+        probs, _ = self.task_net(s)
+        index = int(probs.argmax()) if deterministic else int(torch.multinomial(probs[0], 1))
+        return self.space.types[index], self.instantiate_index(s, index, deterministic)
+
+    @torch.no_grad()
+    def instantiate(self, obs: np.ndarray, ptype: int, deterministic: bool = False) -> np.ndarray:
+        """x ~ pi_p^a(.|s) for a given type a: what the evolver asks for re-instantiated primitives."""
+        s = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
+        return self.instantiate_index(s, self.space.index(ptype), deterministic)
+
+    def instantiate_index(self, s: torch.Tensor, index: int, deterministic: bool) -> np.ndarray:
+        x, _ = self.param_nets(s, deterministic)
+        return x[index, 0, :self.space.param_dims[index]].numpy().astype(np.float32)
+
+    # -- learning -----------------------------------------------------------------------------------
+    def critic_target_value(self, batch: Batch) -> torch.Tensor:
+        """The bracket of Eq. 2 with E_{a'} taken exactly over all types:
+        y = r + gamma (1 - terminal) sum_a' pi_a(a'|s') [min_j Q'_j(s', a', x'_a') - alpha_t log pi_a(a'|s')
+                                                          - alpha_p log pi_p^a'(x'_a'|s')],  x'_a' ~ pi_p^a'
+        plus, on terminal (success) transitions, the absorbing state's value (see SACConfig.success_reward)."""
+        with torch.no_grad():
+            probs, log_probs = self.task_net(batch.next_obs)                  # (B, T)
+            next_params, next_param_log_prob = self.param_nets(batch.next_obs)  # (T, B, D), (T, B)
+            q_next = self.critic_target.all_types(batch.next_obs, next_params).min(0).values   # (T, B)
+            soft_q = q_next - self.alpha_type * log_probs.T - self.alpha_param * next_param_log_prob
+            value = (probs.T * soft_q).sum(0)
+            gamma = self.config.gamma
+            absorbing = self.config.success_reward / (1.0 - gamma)
+            return batch.reward + gamma * ((1.0 - batch.terminal) * value + batch.terminal * absorbing)
+
+    def critic_loss(self, batch: Batch) -> tuple[torch.Tensor, torch.Tensor]:
+        """Eq. 2: J_Q(theta) = (Q_theta(s, xi) - y)^2 for both critics; also returns the Q values."""
+        target = self.critic_target_value(batch)
+        q = self.critic(batch.obs, batch.type_index, batch.params)          # (2, B)
+        return 0.5 * ((q - target) ** 2).mean(1).sum(), q.detach()
+
+    def actor_losses(self, batch: Batch) -> dict[str, torch.Tensor]:
+        """Eqs. 3 and 4 and the two temperature losses, with E_{a~pi_a} taken exactly over all types."""
+        probs, log_probs = self.task_net(batch.obs)                          # (B, T)
+        params, param_log_prob = self.param_nets(batch.obs)                  # (T, B, D), (T, B)
+        self.critic.requires_grad_(False)     # the actor losses move the actors only
+        q_all = self.critic.all_types(batch.obs, params).min(0).values.T    # (B, T)
+        self.critic.requires_grad_(True)
+        alpha_t, alpha_p = self.log_alpha_type.exp().detach(), self.log_alpha_param.exp().detach()
+        # Eq. 3: J_pi_a(phi) = E_{a~pi_a}[alpha_t log pi_a(a|s) - E_{x~pi_p} Q(s, xi)]
+        task_loss = (probs * (alpha_t * log_probs - q_all.detach())).sum(-1).mean()
+        # Eq. 4: J_pi_p(psi) = E_{a~pi_a} E_{x~pi_p}[alpha_p log pi_p^a(x|s) - Q(s, xi)]
+        param_loss = (probs.detach() * (alpha_p * param_log_prob.T - q_all)).sum(-1).mean()
+        # temperatures: alpha rises while the entropy is below its target and falls while above
+        type_gap = (probs * (log_probs + self.target_entropy_type)).sum(-1).detach()
+        param_gap = (probs * (param_log_prob.T + self.target_entropy_param)).sum(-1).detach()
+        return {'task': task_loss, 'param': param_loss,
+                'alpha_type': -(self.log_alpha_type * type_gap).mean(),
+                'alpha_param': -(self.log_alpha_param * param_gap).mean(),
+                'type_entropy': -(probs * log_probs).sum(-1).mean().detach()}
+
+    def update(self, batch: Batch) -> UpdateInfo:
+        """One gradient step of Algorithm 1 line 17 on every network, then the target critics' Polyak step."""
+        critic_loss, q = self.critic_loss(batch)
+        self.critic_optimizer.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        self.critic_optimizer.step()
+        loss = self.actor_losses(batch)
+        self.actor_optimizer.zero_grad(set_to_none=True)
+        (loss['task'] + loss['param']).backward()
+        self.actor_optimizer.step()
+        self.alpha_optimizer.zero_grad(set_to_none=True)
+        (loss['alpha_type'] + loss['alpha_param']).backward()
+        self.alpha_optimizer.step()
+        with torch.no_grad():
+            torch._foreach_lerp_(list(self.critic_target.parameters()), list(self.critic.parameters()),
+                                 self.config.tau)
+        self.updates += 1
+        return UpdateInfo(float(critic_loss.detach()), float(loss['task'].detach()), float(loss['param'].detach()), self.alpha_type,
+                          self.alpha_param, float(loss['type_entropy']), float(q.mean()))
+
+    # -- state --------------------------------------------------------------------------------------
+    def state_dict(self) -> dict:
+        return {
+            'task_net': self.task_net.state_dict(), 'param_nets': self.param_nets.state_dict(),
+            'critic': self.critic.state_dict(), 'critic_target': self.critic_target.state_dict(),
+            'log_alpha_type': self.log_alpha_type.detach().clone(),
+            'log_alpha_param': self.log_alpha_param.detach().clone(),
+            'actor_optimizer': self.actor_optimizer.state_dict(),
+            'critic_optimizer': self.critic_optimizer.state_dict(),
+            'alpha_optimizer': self.alpha_optimizer.state_dict(),
+            'updates': self.updates,
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        self.task_net.load_state_dict(state['task_net'])
+        self.param_nets.load_state_dict(state['param_nets'])
+        self.critic.load_state_dict(state['critic'])
+        self.critic_target.load_state_dict(state['critic_target'])
+        with torch.no_grad():
+            self.log_alpha_type.copy_(state['log_alpha_type'])
+            self.log_alpha_param.copy_(state['log_alpha_param'])
+        self.actor_optimizer.load_state_dict(state['actor_optimizer'])
+        self.critic_optimizer.load_state_dict(state['critic_optimizer'])
+        self.alpha_optimizer.load_state_dict(state['alpha_optimizer'])
+        self.updates = int(state['updates'])

@@ -1,0 +1,207 @@
+"""Unit tests of the hierarchical SAC core: losses against explicit per-type, per-sample computations."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from erlap_learner import checkpoint
+from erlap_learner.learner import EnvInfo, Experience, Learner, LearnerConfig
+from erlap_learner.policies import ActionSpace
+from erlap_learner.sac import Batch, HierarchicalSAC, SACConfig
+
+SPACE = ActionSpace(types=(0, 3, 4), param_dims=(2, 1, 2))
+OBS_DIM = 3
+
+
+def small_agent(**overrides) -> HierarchicalSAC:
+    return HierarchicalSAC(OBS_DIM, SPACE, SACConfig(hidden=(8,), batch_size=4, **overrides), seed=3)
+
+
+def random_batch(n=4, seed=0) -> Batch:
+    g = torch.Generator().manual_seed(seed)
+    types = torch.randint(0, SPACE.n_types, (n,), generator=g)
+    params = torch.rand(n, SPACE.max_dim, generator=g) * 2 - 1
+    params *= SPACE.mask()[types]
+    return Batch(torch.randn(n, OBS_DIM, generator=g), types, params, torch.rand(n, generator=g),
+                 torch.randn(n, OBS_DIM, generator=g), torch.tensor([0.0, 1.0, 0.0, 0.0][:n]))
+
+
+def squashed_gaussian_log_prob(u: float, mean: float, log_std: float) -> float:
+    """log density of x = tanh(u), u ~ N(mean, exp(log_std)^2), written the textbook way."""
+    std = math.exp(log_std)
+    normal = -0.5 * ((u - mean) / std) ** 2 - math.log(std) - 0.5 * math.log(2 * math.pi)
+    return normal - math.log(1 - math.tanh(u) ** 2)
+
+
+def test_critic_target_is_the_exact_expectation_over_types_eq2():
+    agent = small_agent()
+    batch = random_batch()
+    torch.manual_seed(11)
+    target = agent.critic_target_value(batch)
+
+    # the same noise the batched pass drew, then one type and one sample at a time
+    torch.manual_seed(11)
+    noise = torch.randn(SPACE.n_types, len(batch.reward), SPACE.max_dim)
+    with torch.no_grad():
+        mean, log_std = agent.param_nets.distribution(batch.next_obs)
+        probs, log_probs = agent.task_net(batch.next_obs)
+        gamma, a_t, a_p = agent.config.gamma, agent.alpha_type, agent.alpha_param
+        for b in range(len(batch.reward)):
+            value = 0.0
+            for a in range(SPACE.n_types):
+                d = SPACE.param_dims[a]
+                u = mean[a, b, :d] + log_std[a, b, :d].exp() * noise[a, b, :d]
+                x = torch.zeros(SPACE.max_dim)
+                x[:d] = torch.tanh(u)
+                log_px = sum(squashed_gaussian_log_prob(float(u[i]), float(mean[a, b, i]), float(log_std[a, b, i]))
+                             for i in range(d))
+                q = agent.critic_target(batch.next_obs[b:b + 1], torch.tensor([a]), x[None]).min().item()
+                value += probs[b, a].item() * (q - a_t * log_probs[b, a].item() - a_p * log_px)
+            terminal = batch.terminal[b].item()
+            absorbing = agent.config.success_reward / (1 - gamma)
+            expected = batch.reward[b].item() + gamma * ((1 - terminal) * value + terminal * absorbing)
+            assert target[b].item() == pytest.approx(expected, rel=1e-4, abs=1e-4)
+
+
+def test_actor_losses_match_eq3_and_eq4_by_hand():
+    agent = small_agent()
+    batch = random_batch()
+    torch.manual_seed(5)
+    losses = agent.actor_losses(batch)
+    torch.manual_seed(5)
+    with torch.no_grad():
+        probs, log_probs = agent.task_net(batch.obs)
+        x, log_px = agent.param_nets(batch.obs)
+    a_t, a_p = agent.alpha_type, agent.alpha_param
+    task, param = 0.0, 0.0
+    n = len(batch.reward)
+    for b in range(n):
+        for a in range(SPACE.n_types):
+            q = agent.critic(batch.obs[b:b + 1], torch.tensor([a]), x[a, b][None]).min().item()
+            task += probs[b, a].item() * (a_t * log_probs[b, a].item() - q) / n            # Eq. 3
+            param += probs[b, a].item() * (a_p * log_px[a, b].item() - q) / n              # Eq. 4
+    assert losses['task'].item() == pytest.approx(task, rel=1e-4, abs=1e-5)
+    assert losses['param'].item() == pytest.approx(param, rel=1e-4, abs=1e-5)
+
+
+def test_critic_loss_is_squared_error_of_both_critics():
+    agent = small_agent()
+    batch = random_batch()
+    torch.manual_seed(2)
+    loss, _ = agent.critic_loss(batch)
+    torch.manual_seed(2)
+    target = agent.critic_target_value(batch)
+    with torch.no_grad():
+        q = agent.critic(batch.obs, batch.type_index, batch.params)
+    assert loss.item() == pytest.approx(0.5 * sum(((q[j] - target) ** 2).mean().item() for j in range(2)), rel=1e-5)
+
+
+def test_padding_dimensions_carry_no_log_probability_and_no_action():
+    agent = small_agent()
+    x, log_px = agent.param_nets(torch.randn(6, OBS_DIM))
+    assert torch.all(x[1, :, 1:] == 0)               # 'open' has one parameter
+    mean, log_std = agent.param_nets.distribution(torch.randn(6, OBS_DIM))
+    assert x.shape == (3, 6, 2) and log_px.shape == (3, 6)
+
+
+def test_gradients_of_actor_losses_do_not_reach_the_critic():
+    agent = small_agent()
+    losses = agent.actor_losses(random_batch())
+    (losses['task'] + losses['param']).backward()
+    assert all(p.grad is None for p in agent.critic.parameters())
+    assert any(p.grad is not None and p.grad.abs().sum() > 0 for p in agent.param_nets.parameters())
+
+
+@pytest.mark.parametrize('scale, per_dim, direction', [(1.0, 5.0, +1), (0.0, -50.0, -1)])
+def test_temperatures_move_toward_their_targets(scale, per_dim, direction):
+    # targets above any reachable entropy raise both alphas; targets below it lower them
+    agent = small_agent(type_entropy_scale=scale, param_entropy_per_dim=per_dim, alpha_lr=1e-2)
+    before = agent.alpha_type, agent.alpha_param
+    for k in range(20):
+        agent.update(random_batch(seed=k))
+    after = agent.alpha_type, agent.alpha_param
+    if direction > 0:
+        assert after[0] > before[0] and after[1] > before[1]
+    else:
+        assert after[0] < before[0] and after[1] < before[1]
+
+
+def test_one_type_library_is_flat_sac():
+    agent = HierarchicalSAC(OBS_DIM, ActionSpace((5,), (4,)), SACConfig(hidden=(8,)), seed=0)
+    before = agent.alpha_type
+    batch = Batch(torch.randn(4, OBS_DIM), torch.zeros(4, dtype=torch.long), torch.rand(4, 4) * 2 - 1,
+                  torch.rand(4), torch.randn(4, OBS_DIM), torch.zeros(4))
+    for _ in range(5):
+        agent.update(batch)
+    assert agent.alpha_type == pytest.approx(before)     # a certain choice has nothing to tune
+    ptype, params = agent.act(np.zeros(OBS_DIM, np.float32))
+    assert ptype == 5 and params.shape == (4,)
+
+
+def test_act_returns_the_types_own_parameters_in_range():
+    agent = small_agent()
+    for deterministic in (False, True):
+        for _ in range(20):
+            ptype, params = agent.act(np.random.randn(OBS_DIM).astype(np.float32), deterministic)
+            assert params.shape == (SPACE.param_dims[SPACE.index(ptype)],)
+            assert np.all(np.abs(params) <= 1)
+
+
+def filled_learner(seed=0) -> Learner:
+    info = EnvInfo('toy', 'dense', 'primitives', OBS_DIM, SPACE, (20, 1, 2), 150)
+    learner = Learner(info, LearnerConfig(seed=seed, buffer_size=64, learning_starts=8),
+                      SACConfig(hidden=(8,), batch_size=8))
+    rng = np.random.default_rng(seed)
+    for k in range(40):
+        ptype = SPACE.types[k % 3]
+        learner.store(Experience(f'e{k // 4}', k % 4, rng.normal(size=OBS_DIM), ptype,
+                                 rng.uniform(-1, 1, SPACE.param_dims[k % 3]), float(rng.random()),
+                                 rng.normal(size=OBS_DIM), False, k % 4 == 3, k % 8 == 7, 1))
+        learner.update_budget += 1
+        learner.train_step_if_due()
+    return learner
+
+
+def test_save_load_save_gives_identical_bytes(tmp_path):
+    learner = filled_learner()
+    path = checkpoint.save(tmp_path / 'learner.pt', learner.state_dict())
+    first = path.read_bytes()
+    restored = filled_learner(seed=1)           # different weights, buffer and RNG before loading
+    restored.load_state_dict(checkpoint.load(path))
+    assert checkpoint.content(checkpoint.to_bytes(restored.state_dict())) == checkpoint.content(first)
+
+
+def test_resumed_learner_continues_exactly(tmp_path):
+    def continue_training(learner):
+        learner.update_budget += 3
+        learner.train_due()
+        return learner.counters.updates, [p.detach().clone() for p in learner.agent.param_nets.parameters()], \
+            learner.choose(np.zeros(OBS_DIM))[0]
+
+    a = filled_learner()
+    path = checkpoint.save(tmp_path / 'learner.pt', a.state_dict())
+    updates_a, params_a, choice_a = continue_training(a)
+    b = filled_learner(seed=2)
+    b.load_state_dict(checkpoint.load(path))        # also restores the global torch RNG of the save
+    updates_b, params_b, choice_b = continue_training(b)
+    assert updates_a == updates_b and choice_a == choice_b
+    assert all(torch.equal(pa, pb) for pa, pb in zip(params_a, params_b))
+
+
+def test_checkpoint_is_written_atomically(tmp_path):
+    path = tmp_path / 'c.pt'
+    checkpoint.save(path, {'x': torch.ones(3)})
+    assert [p.name for p in tmp_path.iterdir()] == ['c.pt']    # no temp file left behind
+    assert torch.equal(checkpoint.load(path)['x'], torch.ones(3))
+    with pytest.raises(FileNotFoundError):
+        checkpoint.load(tmp_path / 'missing.pt')
+
+
+def test_loading_a_checkpoint_of_another_task_is_refused():
+    learner = filled_learner()
+    other = Learner(EnvInfo('other', 'dense', 'primitives', OBS_DIM + 1, SPACE, (20, 1, 2), 150),
+                    LearnerConfig(buffer_size=8), SACConfig(hidden=(8,)))
+    with pytest.raises(ValueError, match='checkpoint is for task'):
+        other.load_state_dict(learner.state_dict())

@@ -1,23 +1,256 @@
-"""evolver: declared now so `ros2 run erlap_evolver evolver` resolves; its behaviour lands with its own issue."""
+"""evolver_node: the EA module of ERLAP as a ROS 2 node.
 
+  /erlap/rl_sequences           (sub) erlap_msgs/PrimitiveSequence   S_RL of every RL episode
+  /erlap/experience             (pub) erlap_msgs/Transition          every executed transition, source p_s / p_d
+  /erlap/population             (pub) erlap_msgs/PopulationSummary   sizes, fitness, origins
+  /erlap/instantiate_primitive  (client) the learner's parameter networks, for re-instantiated primitives
+  reset_episode, step_primitive (client) the sim (or a driver), in the evolver's own session
+
+Populations are saved atomically to ``state_path`` and reloaded on start. If the sim or the learner is
+absent or restarts, the node logs it, waits and retries.
+"""
+
+from __future__ import annotations
+
+import signal
 import sys
+import threading
+import time
+from collections import deque
+from dataclasses import fields
+from pathlib import Path
 
+import numpy as np
 import rclpy
+from erlap_learner.ros_env import (EXPERIENCE_QOS, EXPERIENCE_TOPIC, INSTANTIATE_SERVICE, POPULATION_TOPIC,
+                                   RL_SEQUENCES_TOPIC, SimClient, call_service, experience_to_msg, floats)
+from erlap_learner.learner import Experience
+from erlap_msgs.msg import PopulationSummary, PrimitiveResult, PrimitiveSequence, Transition
+from erlap_msgs.srv import InstantiatePrimitive
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from .operators import Gene, Library, OperatorConfig
+from .population import DEVELOPMENT, SUCCESS, EvolverConfig, Individual, Populations
 
 
 class EvolverNode(Node):
     def __init__(self):
         super().__init__('evolver')
+        self.declare_parameter('task', 'lift')
+        self.declare_parameter('reward_mode', 'dense')
+        self.declare_parameter('library', 'primitives')
+        self.declare_parameter('sim_namespace', '')
+        self.declare_parameter('session', 'evolver')
+        self.declare_parameter('state_path', 'runs/evolver/populations.json')
+        self.declare_parameter('success_share', 0.5)      # share of executions drawn from P_s (rest: P_d)
+        self.declare_parameter('save_every', 10)          # executions between saves of the populations
+        self.declare_parameter('summary_period', 5.0)     # s between population summaries
+        self.declare_parameter('deterministic_instantiation', False)   # mean instead of sampled params
+        self.declare_parameter('sim_timeout', 30.0)
+        for f in fields(EvolverConfig):
+            if f.name != 'operators':
+                self.declare_parameter(f.name, f.default)
+        for f in fields(OperatorConfig):
+            self.declare_parameter(f.name, f.default)
+        value = {name: p.value for name, p in self.get_parameters_by_prefix('').items()}
+        self.value = value
+        self.config = EvolverConfig.from_dict(value)
+        self.state_path = Path(value['state_path'])
+        self.rng = np.random.default_rng(self.config.seed + 1)
+
+        self.sim = SimClient(self, value['session'], value['task'], value['reward_mode'], value['library'],
+                             value['sim_namespace'], float(value['sim_timeout']))
+        self.instantiate_client = self.create_client(InstantiatePrimitive, INSTANTIATE_SERVICE)
+        self.experience_pub = self.create_publisher(Transition, EXPERIENCE_TOPIC, EXPERIENCE_QOS)
+        self.summary_pub = self.create_publisher(PopulationSummary, POPULATION_TOPIC, 10)
+        self.rl_sequences: deque[PrimitiveSequence] = deque()
+        self.create_subscription(PrimitiveSequence, RL_SEQUENCES_TOPIC, lambda m: self.rl_sequences.append(m), 100)
+        self.stop = threading.Event()
+        self.populations: Populations | None = None
+        self.task = value['task']
+
+    # -- setup ----------------------------------------------------------------------------------------
+    def connect(self) -> None:
+        while not self.stop.is_set():
+            if self.sim.wait_for_sim(2.0):
+                try:
+                    _, info = self.sim.reset(0)
+                    break
+                except ConnectionError as err:
+                    self.get_logger().warn(f'sim not answering ({err}); retrying')
+            else:
+                self.get_logger().info('waiting for the sim (reset_episode, step_primitive)...',
+                                       throttle_duration_sec=10.0)
+        if self.stop.is_set():
+            return
+        self.task = info.task
+        library = Library({t: (d, l) for t, d, l in zip(info.space.types, info.space.param_dims,
+                                                         info.execution_lengths)}, info.max_execution_length)
+        self.populations = Populations(library, self.config)
+        if self.state_path.is_file():
+            try:
+                self.populations.load(self.state_path)
+                s = self.populations.summary()
+                self.get_logger().info(f'reloaded populations from {self.state_path}: |P_s| {s["success_size"]}, '
+                                       f'|P_d| {s["development_size"]}, {s["executions"]} executions')
+            except (OSError, ValueError, KeyError) as err:
+                self.get_logger().error(f'cannot reload {self.state_path} ({err}); starting empty')
+        self.get_logger().info(f'evolving {info.task} sequences: |P_s| <= {self.config.success_size}, |P_d| <= '
+                               f'{self.config.development_size}, T = {self.config.evolve_every}, C = {self.config.ucb_c}')
+
+    def individual_from_msg(self, msg: PrimitiveSequence) -> Individual | None:
+        genes = [Gene(int(p.type), np.asarray(p.params, np.float32)) for p in msg.primitives]
+        if not self.populations.library.valid(genes):
+            self.get_logger().warn(f'ignored RL sequence {msg.id!r}: not a valid sequence of this task\'s library')
+            return None
+        return Individual(msg.id, genes, float(msg.fitness), 'rl', int(msg.seed), success=msg.success)
+
+    # -- execution ------------------------------------------------------------------------------------
+    def instantiate(self, state: np.ndarray, ptype: int) -> np.ndarray | None:
+        """The learner's parameters for a flagged primitive; waits (with a log line) while it is absent."""
+        request = InstantiatePrimitive.Request(state=floats(state), type=ptype,
+                                               deterministic=bool(self.value['deterministic_instantiation']))
+        while not self.stop.is_set():
+            if self.instantiate_client.wait_for_service(timeout_sec=1.0):
+                try:
+                    response = call_service(self.instantiate_client, request, float(self.value['sim_timeout']))
+                except ConnectionError as err:
+                    self.get_logger().warn(f'learner: {err}; retrying', throttle_duration_sec=10.0)
+                    continue
+                if response.error_code == InstantiatePrimitive.Response.OK:
+                    return np.asarray(response.params, np.float32)
+                if response.error_code != InstantiatePrimitive.Response.NOT_READY:
+                    raise ValueError(f'the learner refused to instantiate type {ptype}: {response.error_message}')
+            self.get_logger().info('waiting for the learner (instantiate_primitive)...', throttle_duration_sec=10.0)
+        return None
+
+    def execute(self, ind: Individual, source: str) -> tuple[float, bool, list[Gene]] | None:
+        """Run an individual in the evolver's session; publish each transition. Returns (f, success, genes as
+        executed), or None if it could not finish (stop requested, sim gone)."""
+        obs, _ = self.sim.reset(ind.seed)
+        episode = f'{ind.id}#{ind.samples + 1}'
+        executed: list[Gene] = []
+        pending: Experience | None = None
+        f, success = 0.0, False
+        for step, gene in enumerate(ind.genes):
+            params = gene.params
+            if gene.reinstantiate:
+                params = self.instantiate(obs, gene.ptype)
+                if params is None:
+                    return None
+                self.populations.instantiations += 1
+            out = self.sim.step(gene.ptype, params)
+            if out.error_code == PrimitiveResult.CAP_EXCEEDED:
+                break
+            if out.error_code:
+                raise ValueError(f'the sim refused {ind.id} step {step}: {out.error_message}')
+            if pending is not None:
+                self.publish(pending)
+            pending = Experience(episode, step, obs, gene.ptype, params, out.reward, out.observation,
+                                 out.terminal, out.truncated, out.success, out.execution_length, source)
+            executed.append(Gene(gene.ptype, np.asarray(params, np.float32)))
+            f += out.reward
+            success = success or out.success
+            obs = out.observation
+            if out.terminal or out.truncated:
+                break
+        if pending is None:
+            return None
+        pending.truncated = pending.truncated or not pending.terminal     # the sequence ended its episode
+        self.publish(pending)
+        return f, success, executed
+
+    def publish(self, e: Experience) -> None:
+        self.experience_pub.publish(experience_to_msg(e, self.task, self.get_clock().now().to_msg()))
+
+    def step(self) -> bool:
+        """Take in RL sequences, evolve when due, execute one individual. False when there was nothing to do."""
+        pops = self.populations
+        while self.rl_sequences:
+            ind = self.individual_from_msg(self.rl_sequences.popleft())
+            if ind is not None:
+                pops.offer_rl(ind)
+                if pops.generation_due():
+                    pops.evolve()
+        use_success = pops.success and (not pops.development or self.rng.random() < self.value['success_share'])
+        ind = pops.sample_success() if use_success else pops.sample_development()
+        if ind is None:
+            return False
+        source = SUCCESS if use_success else DEVELOPMENT
+        result = self.execute(ind, source)
+        if result is None:
+            return True
+        f, success, executed = result
+        ind.genes, ind.success = executed, success     # re-instantiated params become the individual's own
+        if source == SUCCESS:
+            pops.update_success(ind, f)
+        else:
+            pops.update_development(ind, f)
+            pops.promote()
+        return True
+
+    def publish_summary(self) -> None:
+        s = self.populations.summary()
+        msg = PopulationSummary(**s)
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.summary_pub.publish(msg)
+        self.get_logger().info(
+            f'P_s {s["success_size"]} (best {s["success_best"]:.3f}, mean {s["success_mean"]:.3f}) | P_d '
+            f'{s["development_size"]} (best {s["development_best"]:.3f}) | rl seen {s["rl_sequences_seen"]} | '
+            f'executions {s["executions"]} ({s["instantiations"]} primitives instantiated) | generations {self.populations.generations}')
+
+    def run(self) -> None:
+        self.connect()
+        if self.populations is None:
+            return
+        period, save_every = float(self.value['summary_period']), int(self.value['save_every'])
+        next_summary, saved_at = time.monotonic() + period, self.populations.executions
+        try:
+            while not self.stop.is_set():
+                try:
+                    busy = self.step()
+                except (ConnectionError, ValueError) as err:
+                    self.get_logger().warn(f'execution aborted: {err}; waiting for the sim and retrying',
+                                           throttle_duration_sec=5.0)
+                    self.sim.wait_for_sim(2.0)
+                    busy = True
+                if not busy:
+                    time.sleep(0.05)
+                if self.populations.executions - saved_at >= save_every:
+                    self.populations.save(self.state_path)
+                    saved_at = self.populations.executions
+                if time.monotonic() >= next_summary:
+                    next_summary = time.monotonic() + period
+                    self.publish_summary()
+        finally:
+            self.populations.save(self.state_path)
+            self.get_logger().info(f'stopped; populations saved to {self.state_path}')
 
 
 def main(args=None):
-    rclpy.init(args=args)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = EvolverNode()
-    node.get_logger().error('evolver is not implemented yet in this version of ERLAP')
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: node.stop.set())
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    code = 0
+    try:
+        node.run()
+    except ExternalShutdownException:
+        pass
+    except Exception as err:
+        node.get_logger().fatal(f'evolver failed: {err!r}')
+        code = 1
+    executor.shutdown()
+    spinner.join(timeout=10)
     node.destroy_node()
     rclpy.try_shutdown()
-    sys.exit(1)
+    sys.exit(code)
 
 
 if __name__ == '__main__':

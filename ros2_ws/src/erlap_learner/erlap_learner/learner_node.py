@@ -1,23 +1,243 @@
-"""learner: declared now so `ros2 run erlap_learner learner` resolves; its behaviour lands with its own issue."""
+"""learner_node: hierarchical SAC against a sim node (or a real-robot driver serving the same interfaces).
 
+Runs RL episodes through the sim's StepPrimitive service in its own session, trains between and during
+primitive executions, and talks to the rest of ERLAP over:
+  /erlap/experience             erlap_msgs/Transition         publishes its own transitions (source rl);
+                                                              adds the evolver's (p_s, p_d) to D
+  /erlap/rl_sequences           erlap_msgs/PrimitiveSequence  each finished episode's S_RL and fitness
+  /erlap/learner_stats          erlap_msgs/LearnerStats       counters, rates, temperatures
+  /erlap/instantiate_primitive  erlap_msgs/srv/InstantiatePrimitive  parameters from pi_p^a(x|s)
+Writes <run_dir>/checkpoints/learner.pt (atomically) and <run_dir>/episodes.csv.
+Baselines are modes: no evolver running = MAPLE-like; replay_mode per = MAPLE+PER; library atomic = SAC.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import signal
 import sys
+import threading
+import time
+from dataclasses import fields
+from pathlib import Path
 
+import numpy as np
 import rclpy
+import torch
+from erlap_msgs.msg import LearnerStats, PrimitiveSequence, Transition
+from erlap_msgs.srv import InstantiatePrimitive
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from . import checkpoint
+from .learner import EpisodeAborted, EpisodeRecord, Experience, Learner, LearnerConfig, RateMeter
+from .replay import SOURCES
+from .ros_env import (EXPERIENCE_QOS, EXPERIENCE_TOPIC, INSTANTIATE_SERVICE, RL_SEQUENCES_TOPIC, STATS_TOPIC,
+                      SimClient, experience_to_msg, floats, msg_to_experience, sequence_to_msg)
+from .sac import SACConfig
+
+EXTERNAL_SOURCES = ('p_s', 'p_d')
 
 
 class LearnerNode(Node):
     def __init__(self):
         super().__init__('learner')
+        self.declare_parameter('task', 'lift')
+        self.declare_parameter('reward_mode', 'dense')
+        self.declare_parameter('library', 'primitives')      # atomic = the flat-SAC baseline
+        self.declare_parameter('sim_namespace', '')           # e.g. /sim1 when the sim runs in a namespace
+        self.declare_parameter('session', 'learner')
+        self.declare_parameter('run_dir', 'runs/learner')
+        self.declare_parameter('resume', False)                # continue from <run_dir>/checkpoints/learner.pt
+        self.declare_parameter('checkpoint_every', 100)        # episodes between checkpoints
+        self.declare_parameter('checkpoint_buffer', True)      # include D in checkpoints (exact resume)
+        self.declare_parameter('progress_period', 5.0)         # s between progress lines and stats
+        self.declare_parameter('torch_threads', 1)             # the sim needs the other core
+        self.declare_parameter('sim_timeout', 30.0)            # s without an answer before the sim counts as gone
+        for f in fields(LearnerConfig):
+            self.declare_parameter(f.name, f.default)
+        for f in fields(SACConfig):
+            default = list(f.default) if isinstance(f.default, tuple) else f.default
+            self.declare_parameter('sac.' + f.name, default)
+
+        p = self.get_parameters_by_prefix('')
+        value = {name: param.value for name, param in p.items()}
+        self.config = LearnerConfig.from_dict(value)
+        self.sac_config = SACConfig.from_dict({f.name: value['sac.' + f.name] for f in fields(SACConfig)})
+        self.run_dir = Path(value['run_dir'])
+        self.checkpoint_path = self.run_dir / 'checkpoints' / 'learner.pt'
+        torch.set_num_threads(int(value['torch_threads']))
+
+        self.sim = SimClient(self, value['session'], value['task'], value['reward_mode'], value['library'],
+                             value['sim_namespace'], float(value['sim_timeout']))
+        self.experience_pub = self.create_publisher(Transition, EXPERIENCE_TOPIC, EXPERIENCE_QOS)
+        self.sequence_pub = self.create_publisher(PrimitiveSequence, RL_SEQUENCES_TOPIC, 100)
+        self.stats_pub = self.create_publisher(LearnerStats, STATS_TOPIC, 10)
+        self.create_subscription(Transition, EXPERIENCE_TOPIC, self.on_transition, EXPERIENCE_QOS)
+        self.create_service(InstantiatePrimitive, INSTANTIATE_SERVICE, self.on_instantiate)
+        self.learner: Learner | None = None
+        self.stop = threading.Event()
+        self.early: list[Transition] = []     # evolver transitions that arrive before the task spec
+
+    # -- callbacks (executor thread) ------------------------------------------------------------------
+    def on_transition(self, msg: Transition) -> None:
+        if msg.source not in EXTERNAL_SOURCES:
+            return                            # own transitions, evaluation episodes
+        if self.learner is None:
+            self.early.append(msg)
+            return
+        try:
+            self.learner.add_external(msg_to_experience(msg))
+        except (ValueError, IndexError) as err:
+            self.get_logger().warn(f'dropped a malformed transition of {msg.episode_id!r}: {err}')
+
+    def on_instantiate(self, request, response):
+        if self.learner is None:
+            response.error_code = InstantiatePrimitive.Response.NOT_READY
+            response.error_message = 'the learner has no task spec yet'
+            return response
+        info = self.learner.info
+        if request.type not in info.space.types:
+            response.error_code = InstantiatePrimitive.Response.UNKNOWN_TYPE
+            response.error_message = f'type {request.type} is not in the library {list(info.space.types)}'
+            return response
+        state = np.asarray(request.state, np.float32)
+        if state.shape != (info.obs_dim,) or not np.all(np.isfinite(state)):
+            response.error_code = InstantiatePrimitive.Response.BAD_STATE
+            response.error_message = f'state must hold {info.obs_dim} finite values, got {state.size}'
+            return response
+        response.params = floats(self.learner.instantiate(state, request.type, request.deterministic))
+        return response
+
+    # -- main loop (main thread) ------------------------------------------------------------------------
+    def publish_experience(self, e: Experience) -> None:
+        self.experience_pub.publish(experience_to_msg(e, self.learner.info.task, self.get_clock().now().to_msg()))
+
+    def publish_episode(self, record: EpisodeRecord) -> None:
+        self.sequence_pub.publish(sequence_to_msg(record, self.learner.info.task))
+        c = self.learner.counters
+        self.episode_log.writerow([c.episodes + 1, c.env_steps, c.low_level_steps, f'{record.fitness:.6g}',
+                                   int(record.success), len(record.primitives), f'{time.monotonic() - self.t0:.2f}'])
+
+    def connect(self) -> None:
+        """Wait for the sim, read the task spec, build (or resume) the learner."""
+        while not self.stop.is_set():
+            if self.sim.wait_for_sim(2.0):
+                try:
+                    _, info = self.sim.reset(0)
+                    break
+                except ConnectionError as err:
+                    self.get_logger().warn(f'sim not answering ({err}); retrying')
+            else:
+                self.get_logger().info('waiting for the sim (reset_episode, step_primitive)...',
+                                       throttle_duration_sec=10.0)
+        if self.stop.is_set():
+            return
+        learner = Learner(info, self.config, self.sac_config, self.publish_experience, self.publish_episode)
+        resumed = ''
+        if self.get_parameter('resume').value and self.checkpoint_path.is_file():
+            learner.load_state_dict(checkpoint.load(self.checkpoint_path))
+            resumed = f', resumed at {learner.counters.env_steps} steps / {learner.counters.episodes} episodes'
+        self.learner = learner
+        for msg in self.early:
+            self.on_transition(msg)
+        self.early.clear()
+        self.get_logger().info(
+            f'task {info.task} ({info.reward_mode}, {info.library}): obs {info.obs_dim}, types '
+            f'{list(info.space.types)}, L {info.max_execution_length}, replay {self.config.replay_mode}{resumed}')
+
+    def save(self) -> None:
+        if self.learner is not None:
+            checkpoint.save(self.checkpoint_path,
+                            self.learner.state_dict(include_buffer=self.get_parameter('checkpoint_buffer').value))
+
+    def run(self) -> None:
+        self.t0 = time.monotonic()
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        self.connect()
+        if self.learner is None:
+            return
+        resumed = self.learner.counters.episodes > 0
+        log_file = open(self.run_dir / 'episodes.csv', 'a' if resumed else 'w', newline='', buffering=1)
+        self.episode_log = csv.writer(log_file)
+        if not resumed:
+            self.episode_log.writerow(['episode', 'env_steps', 'low_level_steps', 'return', 'success',
+                                       'primitives', 'wall_s'])
+        learner, c = self.learner, self.learner.counters
+        every = int(self.get_parameter('checkpoint_every').value)
+        period = float(self.get_parameter('progress_period').value)
+        steps_rate, updates_rate = RateMeter(), RateMeter()
+        steps_rate.n, updates_rate.n = c.env_steps, c.updates
+        next_report = time.monotonic() + period
+        try:
+            while not self.stop.is_set() and not learner.done():
+                try:
+                    learner.run_episode(self.sim)
+                except (EpisodeAborted, ConnectionError, ValueError) as err:
+                    self.get_logger().warn(f'episode aborted: {err}; waiting for the sim and retrying',
+                                           throttle_duration_sec=5.0)
+                    self.sim.wait_for_sim(2.0)
+                    continue
+                if c.episodes % every == 0:
+                    self.save()
+                if time.monotonic() >= next_report:
+                    next_report = time.monotonic() + period
+                    self.report(steps_rate.rate(c.env_steps), updates_rate.rate(c.updates))
+        finally:
+            self.save()
+            log_file.close()
+            self.get_logger().info(f'stopped at {c.env_steps} steps, {c.episodes} episodes, {c.updates} updates; '
+                                   f'checkpoint {self.checkpoint_path}')
+
+    def report(self, steps_per_s: float, updates_per_s: float) -> None:
+        learner, c = self.learner, self.learner.counters
+        with learner.lock:
+            counts = learner.buffer.counts()
+        u = learner.last_update
+        alpha_t, alpha_p = (u.alpha_type, u.alpha_param) if u else (learner.agent.alpha_type, learner.agent.alpha_param)
+        sources = ' '.join(f'{s} {counts.by_source[s]}' for s in SOURCES)
+        ok = 100.0 * counts.successful / max(counts.size, 1)
+        self.get_logger().info(
+            f'steps {c.env_steps} | episodes {c.episodes} | success {learner.recent_success_rate():.2f} | '
+            f'return {learner.recent_return():.2f} | {steps_per_s:.1f} steps/s | {updates_per_s:.1f} upd/s | '
+            f'D {counts.size} ({sources}; {ok:.0f}% successful) | alpha {alpha_t:.3f}/{alpha_p:.3f}')
+        msg = LearnerStats(env_steps=c.env_steps, low_level_steps=c.low_level_steps, episodes=c.episodes,
+                           updates=c.updates, buffer_size=counts.size, buffer_successes=counts.successful,
+                           buffer_by_source=[counts.by_source[s] for s in SOURCES], sources=list(SOURCES),
+                           recent_success_rate=learner.recent_success_rate(),
+                           recent_return=learner.recent_return(), alpha_type=alpha_t, alpha_param=alpha_p,
+                           env_steps_per_sec=steps_per_s, updates_per_sec=updates_per_s)
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.stats_pub.publish(msg)
 
 
 def main(args=None):
-    rclpy.init(args=args)
+    # our own SIGINT/SIGTERM handling: stop after the current episode, checkpoint, exit cleanly
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = LearnerNode()
-    node.get_logger().error('learner is not implemented yet in this version of ERLAP')
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: node.stop.set())
+    # Single-threaded on purpose: rclpy's MultiThreadedExecutor spins hot on a subscription that receives
+    # its own node's messages (measured: 73 ms instead of 8 ms per sim call, a core burnt).
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    code = 0
+    try:
+        node.run()
+    except ExternalShutdownException:
+        pass
+    except Exception as err:        # report, keep the checkpoint written by run()'s finally
+        node.get_logger().fatal(f'learner failed: {err!r}')
+        code = 1
+    executor.shutdown()
+    spinner.join(timeout=10)
     node.destroy_node()
     rclpy.try_shutdown()
-    sys.exit(1)
+    sys.exit(code)
 
 
 if __name__ == '__main__':

@@ -37,11 +37,14 @@ class SACConfig:
     # H_p^a = param_entropy_per_dim * d_a (SAC's -dim(A) heuristic per type)
     type_entropy_scale: float = 0.5
     param_entropy_per_dim: float = -1.0
-    # The sims end an episode on success. With a dense reward, ending early would then pay less than
-    # hovering near the goal, so a terminal success state is treated as absorbing: it keeps paying
-    # success_reward per step, worth success_reward * gamma / (1 - gamma) after it (as if the episode ran
-    # on with the goal held, the way robosuite's fixed-horizon episodes do). 0 disables it.
-    success_reward: float = 1.0
+    # Rewards enter the critic multiplied by this: the sims' dense returns are time averages in [0, 1]
+    # per episode, small against the entropy terms at SAC's usual temperatures.
+    reward_scale: float = 10.0
+    # Per-step value of an absorbing success state, worth success_reward * gamma / (1 - gamma) after a
+    # terminal transition. 0 (default): terminal means terminal, which suits this project's sims, whose
+    # dense success reward already pays for the rest of the horizon. Set it for a driver whose episodes
+    # end on success without that credit, so finishing early is not worth less than hovering.
+    success_reward: float = 0.0
 
     @classmethod
     def from_dict(cls, values: dict) -> 'SACConfig':
@@ -138,8 +141,9 @@ class HierarchicalSAC:
             soft_q = q_next - self.alpha_type * log_probs.T - self.alpha_param * next_param_log_prob
             value = (probs.T * soft_q).sum(0)
             gamma = self.config.gamma
-            absorbing = self.config.success_reward / (1.0 - gamma)
-            return batch.reward + gamma * ((1.0 - batch.terminal) * value + batch.terminal * absorbing)
+            absorbing = self.config.reward_scale * self.config.success_reward / (1.0 - gamma)
+            reward = self.config.reward_scale * batch.reward
+            return reward + gamma * ((1.0 - batch.terminal) * value + batch.terminal * absorbing)
 
     def critic_loss(self, batch: Batch) -> tuple[torch.Tensor, torch.Tensor]:
         """Eq. 2: J_Q(theta) = (Q_theta(s, xi) - y)^2 for both critics; also returns the Q values."""

@@ -16,7 +16,8 @@ OBS_DIM = 3
 
 
 def small_agent(**overrides) -> HierarchicalSAC:
-    return HierarchicalSAC(OBS_DIM, SPACE, SACConfig(hidden=(8,), batch_size=4, **overrides), seed=3)
+    config = SACConfig(hidden=(8,), batch_size=4, **{'success_reward': 0.5, **overrides})   # exercise every term
+    return HierarchicalSAC(OBS_DIM, SPACE, config, seed=3)
 
 
 def random_batch(n=4, seed=0) -> Batch:
@@ -60,8 +61,9 @@ def test_critic_target_is_the_exact_expectation_over_types_eq2():
                 q = agent.critic_target(batch.next_obs[b:b + 1], torch.tensor([a]), x[None]).min().item()
                 value += probs[b, a].item() * (q - a_t * log_probs[b, a].item() - a_p * log_px)
             terminal = batch.terminal[b].item()
-            absorbing = agent.config.success_reward / (1 - gamma)
-            expected = batch.reward[b].item() + gamma * ((1 - terminal) * value + terminal * absorbing)
+            scale = agent.config.reward_scale
+            absorbing = scale * agent.config.success_reward / (1 - gamma)
+            expected = scale * batch.reward[b].item() + gamma * ((1 - terminal) * value + terminal * absorbing)
             assert target[b].item() == pytest.approx(expected, rel=1e-4, abs=1e-4)
 
 

@@ -10,5 +10,6 @@ float64 development_mean     # mean fitness in P_d (NaN when empty)
 uint64 development_samples   # N: total executions of P_d individuals
 uint64 rl_sequences_seen     # RL sequences received
 uint64 executions            # individuals executed so far (both populations)
+uint64 instantiations        # primitives whose parameters the learner's parameter networks supplied
 string[] success_origins     # origin of each P_s individual
 string[] development_origins # origin of each P_d individual

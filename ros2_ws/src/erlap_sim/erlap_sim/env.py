@@ -207,10 +207,17 @@ class PrimitiveEnv:
             raise PrimitiveError(ErrorCode.INTERNAL_ERROR, 'simulation diverged; the episode is over')
         self.episode_length += l
         success = self.task.success(self.data)
+        cap = self.config.max_execution_length
         if self.config.reward_mode == 'sparse':
             reward = 1.0 if success else 0.0
+        elif success:
+            # the episode ends here; the goal would pay its maximum for the rest of the horizon
+            reward = (cap - (self.episode_length - l)) / cap
         else:
-            reward = self.task.dense_reward(self.data)
+            # the staged reward held for the primitive's l control steps, as a share of the horizon L:
+            # an episode's return is the time average of the robosuite-style reward over L, so cheap
+            # primitives cannot farm reward by hovering and finishing early always pays most
+            reward = self.task.dense_reward(self.data) * l / cap
         truncated = not success and self.episode_length >= self.config.max_execution_length
         self.done = success or truncated
         self._obs = self._observe()

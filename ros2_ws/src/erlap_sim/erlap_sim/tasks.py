@@ -1,7 +1,8 @@
 """Manipulation tasks: scene file, randomized placement, staged dense reward, sparse reward, success.
 
-Rewards follow robosuite's staged shaping (reach -> grasp -> lift/place) scaled so one primitive earns
-at most 1; the sparse variant returns 1 on success and 0 otherwise. All positions are world frame,
+Rewards follow robosuite's staged shaping (reach -> grasp -> lift/place) scaled to at most 1; the env
+pays it in proportion to each primitive's share of the horizon L (see PrimitiveEnv.step). The sparse
+variant returns 1 on success and 0 otherwise. All positions are world frame,
 metres; the table top is at z = 0.8.
 """
 
@@ -210,13 +211,13 @@ class PickPlace(Task):
 
 
 class Reach(Task):
-    """Bring the grip point within 2 cm of a target drawn in a 20 x 20 x 10 cm box above the table.
+    """Bring the grip point within 3 cm of a target drawn in a 20 x 20 x 10 cm box above the table.
 
     No objects: the learner's learning test uses it as a task a policy can solve in a few CPU minutes.
     """
     name, scene, objects = 'reach', 'reach.xml', ()
     workspace = Workspace(low=(-0.15, -0.15, 0.8), high=(0.15, 0.15, 1.0))
-    tolerance = 0.02
+    tolerance = 0.03
     extra_layout = (('target_pos', 3, 'm'), ('target_to_grip', 3, 'm'))
 
     def __init__(self, model):

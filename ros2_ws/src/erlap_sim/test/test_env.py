@@ -139,10 +139,28 @@ def test_sparse_reward_is_one_only_on_success():
     assert rewards == [0.0, 1.0]
 
 
-def test_dense_reward_is_shaped_and_at_most_one():
+def test_dense_return_is_a_time_average_at_most_one():
     env = PrimitiveEnv(task='stack')
     success, total, executed = run_episode(env, 2)
-    assert success and 1.0 < total <= len(executed)
+    assert success and 0.5 < total <= 1.0
+
+
+def test_hovering_near_the_goal_until_the_cap_pays_less_than_reaching_it():
+    env = PrimitiveEnv(task='reach')
+    obs = env.reset(3)
+    target = obs[-6:-3]
+    spec = env.library[prim.REACH]
+    hover = 0.0
+    first = env.step(prim.REACH, spec.normalize(np.array([*(target + [0, 0, 0.05]), 0.0])))   # 5 cm above
+    hover += first.reward
+    while not env.done:
+        try:
+            hover += env.step(prim.MICRO_MOVE, [0.0, 0.0, 0.0, 0.0]).reward
+        except PrimitiveError:
+            break
+    assert not first.success and env.episode_length == 150
+    success, reached, _ = run_episode(env, 3)
+    assert success and reached > 2 * hover
 
 
 def test_atomic_library_moves_the_grip_by_small_deltas():

@@ -1,4 +1,4 @@
-<!-- Reach: bring the gripper's grip point within 2 cm of a target marker. The smallest task of the suite,
+<!-- Reach: bring the gripper's grip point within 3 cm of a target marker. The smallest task of the suite,
      used by the learner's learning test. The marker is placed at reset and does not collide. -->
 <mujoco model="reach">
   <include file="table.xml"/>

@@ -1,0 +1,30 @@
+# Parameters of erlap_evolver/evolver_node (`--ros-args --params-file <this file>`).
+/**:
+  ros__parameters:
+    task: lift
+    reward_mode: dense
+    library: primitives
+    sim_namespace: ""
+    session: evolver                  # the evolver's own sim session
+    state_path: runs/evolver/populations.json   # saved atomically, reloaded on start
+    success_share: 0.5                # share of executions drawn from P_s; the rest from P_d by UCB
+    save_every: 10                    # executions between saves
+    summary_period: 5.0               # s between /erlap/population summaries
+    deterministic_instantiation: false
+    sim_timeout: 30.0
+    seed: 0
+    success_size: 10                  # |P_s|
+    development_size: 40              # |P_d|
+    evolve_every: 10                  # T: RL episodes between generations
+    offspring: 8                      # offspring per generation
+    ucb_c: 4.0                        # C of the UCB score (paper: 4)
+    ema_old: 0.9                      # P_s fitness EMA: f_i <- 0.9 f_i + 0.1 f (paper)
+    ema_new: 0.1
+    crossover_prob: 0.3               # share of offspring from crossover of the top two of P_s
+    replace_prob: 0.25                # mutation kinds, relative weights
+    delete_prob: 0.25
+    add_prob: 0.25
+    gauss_prob: 0.25
+    gauss_sigma: 0.1                  # std of the Gaussian disturbance (normalized units)
+    segment_min: 0.25                 # segment lengths: 1/4 to 1/2 of the parent's max length (paper)
+    segment_max: 0.5

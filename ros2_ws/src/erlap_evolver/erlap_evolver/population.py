@@ -1,0 +1,236 @@
+"""Dual populations of ERLAP (paper: "Dual-population Evolutionary Mechanism"), without ROS.
+
+P_s (success population) keeps the best primitive sequences seen; P_d (development population) holds
+offspring of P_s and is explored by UCB. Every rule is a method named after what the paper says:
+  offer_rl          S_RL replaces the weakest of P_s when it is better
+  evolve            every T RL episodes, operators turn P_s individuals into offspring for P_d
+  sample_success    P_s individuals are picked at random; update_success: f_i <- 0.9 f_i + 0.1 f (Eq. 5)
+  sample_development  UCB: U_i = inf if n_i = 0 else f_i + C sqrt(log N / n_i) (Eq. 6);
+                    update_development: f_i <- ((n_i - 1) f_i + f) / n_i (Eq. 7)
+  promote           the best of P_d replaces the weakest of P_s when it is better
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+
+from .operators import Gene, Library, OperatorConfig, crossover, mutate
+
+SUCCESS, DEVELOPMENT = 'p_s', 'p_d'
+
+
+@dataclass
+class Individual:
+    id: str
+    genes: list[Gene]
+    fitness: float
+    origin: str                 # rl | crossover | mutation_replace | mutation_delete | mutation_add | mutation_gauss
+    seed: int                   # placement seed it is executed on
+    samples: int = 0            # n_i: executions since it entered its population
+    success: bool = False       # the last execution reached the goal
+
+    @property
+    def needs_instantiation(self) -> bool:
+        return any(g.reinstantiate for g in self.genes)
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d['genes'] = [g.to_json() for g in self.genes]
+        return d
+
+    @classmethod
+    def from_json(cls, d: dict) -> 'Individual':
+        return cls(**{**d, 'genes': [Gene.from_json(g) for g in d['genes']]})
+
+
+@dataclass
+class EvolverConfig:
+    """Population rules; every field is a ROS parameter of the evolver node."""
+    success_size: int = 10          # |P_s|
+    development_size: int = 40      # |P_d|: larger than P_s, as in the paper
+    evolve_every: int = 10          # T: RL episodes between generations
+    offspring: int = 8              # offspring per generation
+    ucb_c: float = 4.0              # C of Eq. 6 (paper: 4)
+    ema_old: float = 0.9            # alpha of Eq. 5 (paper: 0.9)
+    ema_new: float = 0.1            # beta of Eq. 5 (paper: 0.1)
+    seed: int = 0
+    operators: OperatorConfig = field(default_factory=OperatorConfig)
+
+    @classmethod
+    def from_dict(cls, values: dict) -> 'EvolverConfig':
+        own = {f.name for f in fields(cls)} - {'operators'}
+        ops = {f.name for f in fields(OperatorConfig)}
+        return cls(**{k: v for k, v in values.items() if k in own},
+                   operators=OperatorConfig(**{k: v for k, v in values.items() if k in ops}))
+
+
+class Populations:
+    def __init__(self, library: Library, config: EvolverConfig | None = None):
+        self.library = library
+        self.config = config or EvolverConfig()
+        self.rng = np.random.default_rng(self.config.seed)
+        self.success: list[Individual] = []
+        self.development: list[Individual] = []
+        self.development_samples = 0    # N of Eq. 6: executions of current P_d members
+        self.rl_seen = 0
+        self.executions = 0
+        self.instantiations = 0         # re-instantiated primitives executed (counted by the node)
+        self.generations = 0
+        self.next_id = 0
+
+    def new_id(self, prefix: str) -> str:
+        self.next_id += 1
+        return f'{prefix}-{self.next_id}'
+
+    # -- P_s ----------------------------------------------------------------------------------------
+    def weakest_success(self) -> int:
+        return int(np.argmin([i.fitness for i in self.success]))
+
+    def offer_rl(self, individual: Individual) -> bool:
+        """S_RL enters P_s if there is room or it beats the weakest member. Returns whether it entered.
+        Also counts RL episodes; ``generation_due`` says when T of them have passed."""
+        self.rl_seen += 1
+        return self._enter_success(individual)
+
+    def _enter_success(self, individual: Individual) -> bool:
+        individual.samples = 0
+        if len(self.success) < self.config.success_size:
+            self.success.append(individual)
+            return True
+        weakest = self.weakest_success()
+        if individual.fitness > self.success[weakest].fitness:
+            self.success[weakest] = individual
+            return True
+        return False
+
+    def sample_success(self) -> Individual | None:
+        if not self.success:
+            return None
+        return self.success[int(self.rng.integers(len(self.success)))]
+
+    def update_success(self, individual: Individual, f: float) -> None:
+        """Eq. 5: f_i <- alpha f_i + beta f (alpha = 0.9, beta = 0.1)."""
+        individual.fitness = self.config.ema_old * individual.fitness + self.config.ema_new * f
+        individual.samples += 1
+        self.executions += 1
+
+    # -- P_d ----------------------------------------------------------------------------------------
+    def generation_due(self) -> bool:
+        return self.rl_seen > 0 and self.rl_seen % self.config.evolve_every == 0
+
+    def evolve(self) -> list[Individual]:
+        """One generation: crossover of the top two of P_s and mutations of P_s members, into P_d."""
+        if not self.success:
+            return []
+        ops, children = self.config.operators, []
+        ranked = sorted(self.success, key=lambda i: i.fitness, reverse=True)
+        while len(children) < self.config.offspring:
+            if len(ranked) >= 2 and self.rng.random() < ops.crossover_prob:
+                a, b = ranked[0], ranked[1]
+                for genes in crossover(a.genes, b.genes, self.library, ops, self.rng):
+                    children.append(Individual(self.new_id('pd'), genes, max(a.fitness, b.fitness), 'crossover',
+                                               a.seed))
+            else:
+                parent = self.success[int(self.rng.integers(len(self.success)))]
+                genes, kind = mutate(parent.genes, self.library, ops, self.rng)
+                children.append(Individual(self.new_id('pd'), genes, parent.fitness, f'mutation_{kind}',
+                                           parent.seed))
+        children = children[:self.config.offspring]
+        for child in children:
+            self._enter_development(child)
+        self.generations += 1
+        return children
+
+    def _enter_development(self, individual: Individual) -> None:
+        """Offspring enter unsampled (U = inf). A full P_d first drops its worst sampled member, so no
+        offspring is discarded before its first evaluation; if none is sampled yet, the oldest."""
+        individual.samples = 0
+        if len(self.development) >= self.config.development_size:
+            sampled = [k for k, i in enumerate(self.development) if i.samples > 0]
+            drop = min(sampled, key=lambda k: self.development[k].fitness) if sampled else 0
+            self.development_samples -= self.development[drop].samples
+            del self.development[drop]
+        self.development.append(individual)
+
+    def ucb(self) -> np.ndarray:
+        """Eq. 6 for every P_d member: U_i = inf if n_i = 0, else f_i + C sqrt(log N / n_i)."""
+        n_total = max(self.development_samples, 1)
+        return np.array([math.inf if i.samples == 0 else
+                         i.fitness + self.config.ucb_c * math.sqrt(math.log(n_total) / i.samples)
+                         for i in self.development])
+
+    def sample_development(self) -> Individual | None:
+        """The P_d member with the highest U (the first of equals: unsampled ones in arrival order)."""
+        if not self.development:
+            return None
+        return self.development[int(np.argmax(self.ucb()))]
+
+    def update_development(self, individual: Individual, f: float) -> None:
+        """Eq. 7: f_i <- ((n_i - 1) f_i + f) / n_i, after counting this execution in n_i and N."""
+        individual.samples += 1
+        self.development_samples += 1
+        n = individual.samples
+        individual.fitness = ((n - 1) * individual.fitness + f) / n
+        self.executions += 1
+
+    def promote(self) -> Individual | None:
+        """The best evaluated P_d member moves to P_s when it beats P_s's weakest (or P_s has room)."""
+        sampled = [i for i in self.development if i.samples > 0]
+        if not sampled:
+            return None
+        best = max(sampled, key=lambda i: i.fitness)
+        if len(self.success) < self.config.success_size or best.fitness > self.success[self.weakest_success()].fitness:
+            self.development.remove(best)
+            self.development_samples -= best.samples
+            self._enter_success(best)
+            return best
+        return None
+
+    # -- summary and persistence --------------------------------------------------------------------
+    def summary(self) -> dict:
+        def stats(pop):
+            f = [i.fitness for i in pop]
+            return (max(f), float(np.mean(f))) if f else (math.nan, math.nan)
+        (sb, sm), (db, dm) = stats(self.success), stats(self.development)
+        return {'success_size': len(self.success), 'development_size': len(self.development),
+                'success_best': sb, 'success_mean': sm, 'development_best': db, 'development_mean': dm,
+                'development_samples': self.development_samples, 'rl_sequences_seen': self.rl_seen,
+                'executions': self.executions, 'instantiations': self.instantiations, 'success_origins': [i.origin for i in self.success],
+                'development_origins': [i.origin for i in self.development]}
+
+    def to_json(self) -> dict:
+        return {'version': 1, 'success': [i.to_json() for i in self.success],
+                'development': [i.to_json() for i in self.development],
+                'development_samples': self.development_samples, 'rl_seen': self.rl_seen,
+                'executions': self.executions, 'instantiations': self.instantiations,
+                'generations': self.generations, 'next_id': self.next_id,
+                'rng': self.rng.bit_generator.state}
+
+    def load_json(self, d: dict) -> None:
+        self.success = [Individual.from_json(i) for i in d['success']]
+        self.development = [Individual.from_json(i) for i in d['development']]
+        self.development_samples, self.rl_seen = d['development_samples'], d['rl_seen']
+        self.executions, self.generations, self.next_id = d['executions'], d['generations'], d['next_id']
+        self.instantiations = d['instantiations']
+        self.rng.bit_generator.state = d['rng']
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Atomically: a reader (or a restart after kill -9) sees the old file or the new one."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f'.{path.name}.tmp-{os.getpid()}')
+        with open(tmp, 'w') as f:
+            json.dump(self.to_json(), f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+
+    def load(self, path: str | os.PathLike) -> None:
+        with open(path) as f:
+            self.load_json(json.load(f))

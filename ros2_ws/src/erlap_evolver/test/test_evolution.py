@@ -1,0 +1,200 @@
+"""Unit and property tests of the populations and operators (no ROS)."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from erlap_evolver.operators import (Gene, Library, OperatorConfig, crossover, mutate, segment_length)
+from erlap_evolver.population import EvolverConfig, Individual, Populations
+
+# the paper's library: reach, grasp, release (4-D, l = 20), open (1-D, l = 1), micro-move (4-D, l = 2)
+LIBRARY = Library({0: (4, 20), 1: (4, 20), 2: (4, 20), 3: (1, 1), 4: (4, 2)}, max_execution_length=150)
+
+
+def random_genes(rng, n):
+    return [Gene(int(t), rng.uniform(-1, 1, LIBRARY.types[int(t)][0]).astype(np.float32))
+            for t in rng.choice(sorted(LIBRARY.types), n)]
+
+
+sequences = st.builds(lambda seed, n: random_genes(np.random.default_rng(seed), n),
+                      st.integers(0, 2**31), st.integers(1, 7))
+
+
+@settings(max_examples=200, deadline=None)
+@given(sequences, sequences, st.integers(0, 2**31))
+def test_crossover_offspring_are_valid_and_swap_segments_of_allowed_length(a, b, seed):
+    rng = np.random.default_rng(seed)
+    config = OperatorConfig()
+    child_a, child_b = crossover(a, b, LIBRARY, config, rng)
+    assert LIBRARY.valid(child_a) and LIBRARY.valid(child_b)
+    # together the children hold exactly the parents' primitives (before any cut at the cap)
+    if LIBRARY.length(a) + LIBRARY.length(b) <= LIBRARY.max_execution_length:
+        assert len(child_a) + len(child_b) == len(a) + len(b)
+        swapped = len(child_a) - len(a) + 0    # equal-length segments: lengths are preserved
+        assert swapped == 0
+    assert not any(g.reinstantiate for g in child_a + child_b)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(1, 40), st.integers(0, 2**31))
+def test_segment_length_is_a_quarter_to_a_half_of_the_parent(m, seed):
+    k = segment_length(m, OperatorConfig(), np.random.default_rng(seed))
+    assert 1 <= k
+    assert k >= math.ceil(m / 4)
+    assert k <= max(1, math.ceil(m / 4), m // 2)
+
+
+@settings(max_examples=300, deadline=None)
+@given(sequences, st.integers(0, 2**31))
+def test_mutation_offspring_are_valid_and_flagged_from_the_change_on(parent, seed):
+    rng = np.random.default_rng(seed)
+    child, kind = mutate(parent, LIBRARY, OperatorConfig(), rng)
+    assert LIBRARY.valid(child)
+    if kind == 'gauss':
+        assert [g.ptype for g in child] == [g.ptype for g in parent]
+        assert not any(g.reinstantiate for g in child)
+        assert any(not np.array_equal(c.params, p.params) for c, p in zip(child, parent))
+    else:
+        flags = [g.reinstantiate for g in child]
+        first = flags.index(True) if True in flags else len(flags)
+        assert all(flags[first:]), 'every primitive after the change is re-instantiated'
+        # primitives before the change are the parent's, untouched
+        for c, p in zip(child[:first], parent[:first]):
+            assert c.ptype == p.ptype and np.array_equal(c.params, p.params)
+    if kind == 'delete':
+        assert len(child) < len(parent)
+    if kind == 'add' and LIBRARY.length(parent) + 20 * 4 <= 150:
+        assert len(child) > len(parent)
+
+
+def test_each_mutation_kind_happens_and_weights_select_it():
+    rng = np.random.default_rng(0)
+    parent = random_genes(rng, 6)
+    kinds = {mutate(parent, LIBRARY, OperatorConfig(), rng)[1] for _ in range(200)}
+    assert kinds == {'replace', 'delete', 'add', 'gauss'}
+    only_gauss = OperatorConfig(replace_prob=0, delete_prob=0, add_prob=0, gauss_prob=1)
+    assert {mutate(parent, LIBRARY, only_gauss, rng)[1] for _ in range(20)} == {'gauss'}
+
+
+def test_offspring_are_cut_to_the_cap():
+    long_parent = [Gene(0, np.zeros(4, np.float32)) for _ in range(7)]      # 140 of L = 150
+    rng = np.random.default_rng(1)
+    add_only = OperatorConfig(replace_prob=0, delete_prob=0, add_prob=1, gauss_prob=0)
+    for _ in range(50):
+        child, _ = mutate(long_parent, LIBRARY, add_only, rng)
+        assert LIBRARY.length(child) <= 150
+
+
+def individual(fitness, name='x', genes=None):
+    return Individual(name, genes or random_genes(np.random.default_rng(0), 3), fitness, 'rl', 0)
+
+
+def populations(**overrides):
+    return Populations(LIBRARY, EvolverConfig(success_size=3, development_size=4, offspring=4, **overrides))
+
+
+def test_rl_sequence_replaces_the_weakest_of_ps_only_when_better():
+    p = populations()
+    for f in (1.0, 2.0, 3.0):
+        assert p.offer_rl(individual(f))
+    assert not p.offer_rl(individual(0.5))
+    assert sorted(i.fitness for i in p.success) == [1.0, 2.0, 3.0]
+    assert p.offer_rl(individual(1.5))
+    assert sorted(i.fitness for i in p.success) == [1.5, 2.0, 3.0]
+
+
+def test_success_fitness_is_the_paper_ema():
+    p = populations()
+    ind = individual(2.0)
+    p.offer_rl(ind)
+    p.update_success(ind, 1.0)
+    assert ind.fitness == pytest.approx(0.9 * 2.0 + 0.1 * 1.0)
+
+
+def test_development_fitness_is_the_running_mean():
+    p = populations()
+    ind = individual(123.0)       # the estimate before the first execution does not count
+    p._enter_development(ind)
+    for f in (1.0, 2.0, 6.0):
+        p.update_development(ind, f)
+    assert ind.fitness == pytest.approx(3.0) and ind.samples == 3 and p.development_samples == 3
+
+
+def test_ucb_picks_unsampled_first_then_the_highest_bound():
+    p = populations()
+    a, b, c = individual(0.0, 'a'), individual(0.0, 'b'), individual(0.0, 'c')
+    for ind in (a, b, c):
+        p._enter_development(ind)
+    order = []
+    for f in (1.0, 5.0, 2.0):
+        pick = p.sample_development()
+        assert pick.samples == 0
+        order.append(pick.id)
+        p.update_development(pick, f)
+    assert order == ['a', 'b', 'c']
+    # now U_i = f_i + 4 sqrt(log 3 / 1): b has the highest fitness
+    assert p.sample_development() is b
+    assert p.ucb()[1] == pytest.approx(5.0 + 4 * math.sqrt(math.log(3)))
+    # sampling b a lot shrinks its bonus below the others'
+    for _ in range(40):
+        p.update_development(b, 0.0)
+    assert p.sample_development() is not b
+
+
+def test_best_of_pd_replaces_the_weakest_of_ps_only_when_better():
+    p = populations()
+    for f in (1.0, 2.0, 3.0):
+        p.offer_rl(individual(f))
+    d = individual(0.0, 'd')
+    p._enter_development(d)
+    assert p.promote() is None            # unevaluated offspring never move
+    p.update_development(d, 0.5)
+    assert p.promote() is None            # worse than the weakest of P_s
+    p.update_development(d, 4.5)          # running mean 2.5
+    assert p.promote() is d
+    assert d not in p.development and sorted(i.fitness for i in p.success) == [2.0, 2.5, 3.0]
+
+
+def test_evolve_fills_pd_with_valid_offspring_of_every_origin_and_is_reproducible():
+    def generations(seed):
+        p = Populations(LIBRARY, EvolverConfig(success_size=3, development_size=4, offspring=6, seed=seed))
+        rng = np.random.default_rng(3)
+        for f in (1.0, 2.0, 3.0):
+            p.offer_rl(Individual(f'rl{f}', random_genes(rng, 5), f, 'rl', 7))
+        origins = []
+        for _ in range(30):
+            for child in p.evolve():
+                assert LIBRARY.valid(child.genes) and child.samples == 0 and child.seed == 7
+                origins.append(child.origin)
+        return origins, p.to_json()
+
+    origins, state = generations(5)
+    assert len(state['development']) == 4            # P_d keeps its size
+    assert set(origins) == {'crossover', 'mutation_replace', 'mutation_delete', 'mutation_add', 'mutation_gauss'}
+    assert generations(5) == (origins, state)
+    assert generations(6)[0] != origins
+
+
+def test_generation_every_t_rl_episodes():
+    p = populations(evolve_every=3)
+    due = []
+    for k in range(7):
+        p.offer_rl(individual(float(k)))
+        due.append(p.generation_due())
+    assert due == [False, False, True, False, False, True, False]
+
+
+def test_populations_persist_and_reload(tmp_path):
+    p = populations(seed=2)
+    for f in (1.0, 2.0, 3.0):
+        p.offer_rl(individual(f))
+    p.evolve()
+    p.update_development(p.sample_development(), 1.25)
+    p.save(tmp_path / 'pop.json')
+    q = populations(seed=99)
+    q.load(tmp_path / 'pop.json')
+    assert q.to_json() == p.to_json()
+    assert [g.ptype for g in q.evolve()[0].genes] == [g.ptype for g in p.evolve()[0].genes]

@@ -1,0 +1,36 @@
+# Parameters of erlap_learner/learner_node (`--ros-args --params-file <this file>`).
+/**:
+  ros__parameters:
+    task: lift                 # task the learner's sessions reset to
+    reward_mode: dense         # dense | sparse
+    library: primitives        # primitives (hierarchical SAC) | atomic (the flat-SAC baseline)
+    sim_namespace: ""          # namespace of the sim node, e.g. /sim1
+    session: learner           # the sim session of the RL episodes
+    run_dir: runs/learner      # checkpoints/learner.pt and episodes.csv go here
+    resume: false              # continue from run_dir/checkpoints/learner.pt
+    checkpoint_every: 100      # episodes between checkpoints (one more is written on stop)
+    checkpoint_buffer: true    # include replay buffer D in checkpoints (exact resume)
+    progress_period: 5.0       # s between progress lines and /erlap/learner_stats
+    torch_threads: 1           # leave the other core to the sim
+    sim_timeout: 30.0          # s without an answer before the sim counts as gone
+    seed: 0
+    total_env_steps: 0         # RL primitives to run; 0 = until stopped
+    warmup_steps: 500          # uniformly random primitives first
+    learning_starts: 500       # transitions in D before the first update
+    updates_per_step: 1.0      # update-to-data ratio
+    buffer_size: 300000
+    replay_mode: uniform       # uniform | per (MAPLE+PER: half successful, half failed)
+    recent_window: 50          # episodes in the progress line's success rate and return
+    sac:
+      hidden: [256, 256]
+      batch_size: 256
+      gamma: 0.9               # per primitive; episodes are 2-20 primitives
+      tau: 0.005
+      actor_lr: 0.001
+      critic_lr: 0.001
+      alpha_lr: 0.001
+      initial_alpha: 0.2
+      type_entropy_scale: 0.5  # target entropy of pi_a = 0.5 log(n_types)
+      param_entropy_per_dim: -1.0   # target entropy of pi_p^a = -d_a
+      reward_scale: 10.0       # rewards enter the critic times this (dense returns are in [0, 1])
+      success_reward: 0.0      # per-step value of an absorbing success state (0 = plain terminal)

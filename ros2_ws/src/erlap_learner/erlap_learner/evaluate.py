@@ -1,0 +1,71 @@
+"""Evaluate a checkpoint: N episodes of the deterministic policy (argmax type, mean parameters).
+
+    python -m erlap_learner.evaluate runs/x/checkpoints/learner.pt --episodes 100 --out runs/x
+writes evaluation.json (success rate, returns) and evaluation.csv (one row per episode). Episodes run
+in the embedded MuJoCo core on seeds unseen in training (from 1,000,000 on).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from . import checkpoint
+from .learner import EmbeddedEnv, agent_from_checkpoint, evaluate
+
+
+def summarize(episodes, meta: dict) -> dict:
+    returns = np.array([e.ret for e in episodes])
+    return {'task': meta['task'], 'reward_mode': meta['reward_mode'], 'library': meta['library'],
+            'episodes': len(episodes), 'success_rate': float(np.mean([e.success for e in episodes])),
+            'return_mean': float(returns.mean()), 'return_std': float(returns.std()),
+            'primitives_mean': float(np.mean([e.primitives for e in episodes]))}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('checkpoint')
+    parser.add_argument('--episodes', type=int, default=100)
+    parser.add_argument('--first-seed', type=int, default=1_000_000)
+    parser.add_argument('--task', help='evaluate on another task with the same spaces (default: the trained one)')
+    parser.add_argument('--reward-mode', help='dense | sparse (default: the trained one)')
+    parser.add_argument('--out', help='directory for evaluation.json and evaluation.csv (default: beside the run)')
+    args = parser.parse_args(argv)
+    torch.set_num_threads(1)
+    try:
+        state = checkpoint.load(args.checkpoint)
+    except (FileNotFoundError, RuntimeError) as err:
+        print(f'evaluate: cannot read {args.checkpoint}: {err}', file=sys.stderr)
+        return 1
+    agent, info = agent_from_checkpoint(state)
+    meta = dict(state['meta'], task=args.task or info.task, reward_mode=args.reward_mode or info.reward_mode)
+    env = EmbeddedEnv(meta['task'], meta['reward_mode'], info.library, info.max_execution_length)
+    if env.info.space != info.space or env.info.obs_dim != info.obs_dim:
+        print(f'evaluate: task {meta["task"]} has other spaces than the checkpoint', file=sys.stderr)
+        return 1
+    episodes = evaluate(agent, env, args.episodes, args.first_seed)
+    summary = summarize(episodes, meta)
+    summary['checkpoint'] = str(args.checkpoint)
+    summary['env_steps'] = state['counters']['env_steps']
+    out = Path(args.out) if args.out else Path(args.checkpoint).resolve().parent.parent
+    out.mkdir(parents=True, exist_ok=True)
+    (out / 'evaluation.json').write_text(json.dumps(summary, indent=2) + '\n')
+    with open(out / 'evaluation.csv', 'w', newline='') as f:
+        writer = csv.DictWriter(f, fieldnames=list(asdict(episodes[0])))
+        writer.writeheader()
+        writer.writerows(asdict(e) for e in episodes)
+    print(f'{meta["task"]} ({meta["reward_mode"]}): success {100 * summary["success_rate"]:.1f}% over '
+          f'{len(episodes)} episodes, return {summary["return_mean"]:.3f} ± {summary["return_std"]:.3f} '
+          f'-> {out / "evaluation.json"}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,122 @@
+"""ROS glue shared by the learner and evolver nodes: the sim as a PrimitiveEnvironment, message conversion.
+
+``SimClient`` needs the node's executor spinning in another thread (both nodes do that): it sends a
+request, then lets the caller work (``while_waiting``) until the response arrives.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from erlap_msgs.msg import Primitive, PrimitiveResult, PrimitiveSequence, Transition
+from erlap_msgs.srv import ResetEpisode, StepPrimitive
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from .learner import EnvInfo, EpisodeRecord, Experience, StepOutcome
+from .policies import ActionSpace
+
+# Experience must not be dropped: reliable delivery with a deep queue for bursts.
+EXPERIENCE_QOS = QoSProfile(depth=10000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
+EXPERIENCE_TOPIC = '/erlap/experience'
+RL_SEQUENCES_TOPIC = '/erlap/rl_sequences'
+STATS_TOPIC = '/erlap/learner_stats'
+POPULATION_TOPIC = '/erlap/population'
+INSTANTIATE_SERVICE = '/erlap/instantiate_primitive'
+POLL_PERIOD = 2e-4    # s between checks of a pending response when there is nothing else to do
+
+
+def floats(values) -> list[float]:
+    """A float32[] message field from any array-like (rosidl takes Python floats, not numpy scalars)."""
+    return np.asarray(values, np.float64).ravel().tolist()
+
+
+def info_from_spec(spec, library: str) -> EnvInfo:
+    types = tuple(int(p.type) for p in spec.primitives)
+    return EnvInfo(spec.task, spec.reward_mode, library, int(spec.observation_dim),
+                   ActionSpace(types, tuple(len(p.low) for p in spec.primitives)),
+                   tuple(int(p.execution_length) for p in spec.primitives), int(spec.max_execution_length))
+
+
+def experience_to_msg(e: Experience, task: str, stamp) -> Transition:
+    msg = Transition(episode_id=e.episode_id, step=e.step, task=task, state=floats(e.state),
+                     reward=float(e.reward), next_state=floats(e.next_state),
+                     terminal=bool(e.terminal), truncated=bool(e.truncated), success=bool(e.success),
+                     execution_length=int(e.execution_length), source=e.source)
+    msg.header.stamp = stamp
+    msg.primitive = Primitive(type=int(e.ptype), params=floats(e.params))
+    return msg
+
+
+def msg_to_experience(msg: Transition) -> Experience:
+    return Experience(msg.episode_id, msg.step, np.asarray(msg.state, np.float32), int(msg.primitive.type),
+                      np.asarray(msg.primitive.params, np.float32), float(msg.reward),
+                      np.asarray(msg.next_state, np.float32), msg.terminal, msg.truncated, msg.success,
+                      msg.execution_length, msg.source)
+
+
+def sequence_to_msg(record: EpisodeRecord, task: str, origin: str = 'rl') -> PrimitiveSequence:
+    return PrimitiveSequence(
+        id=record.episode_id, fitness=float(record.fitness), origin=origin, task=task, seed=record.seed,
+        success=record.success, execution_length=record.execution_length,
+        primitives=[Primitive(type=int(t), params=floats(p)) for t, p in record.primitives])
+
+
+def call_service(client, request, timeout: float, while_waiting=None):
+    """Call a service and wait for its answer, letting ``while_waiting()`` work meanwhile (until it
+    returns False). Raises ConnectionError if the server is absent or silent for ``timeout`` s."""
+    if not client.service_is_ready():
+        raise ConnectionError(f'{client.srv_name} is not available')
+    future = client.call_async(request)
+    deadline = time.monotonic() + timeout
+    # Poll the future: the executor thread completes it as soon as the response is taken, whereas a
+    # done-callback waits for the executor's next wake-up.
+    while not future.done():
+        if while_waiting is not None and while_waiting():
+            continue
+        if time.monotonic() > deadline:
+            client.remove_pending_request(future)
+            raise ConnectionError(f'{client.srv_name}: no answer within {timeout} s')
+        time.sleep(POLL_PERIOD)
+    return future.result()
+
+
+class SimClient:
+    """A session of a sim node (or any driver serving the same interfaces) as a PrimitiveEnvironment."""
+
+    def __init__(self, node: Node, session: str, task: str = '', reward_mode: str = '', library: str = '',
+                 namespace: str = '', timeout: float = 30.0):
+        self.node, self.session, self.timeout = node, session, timeout
+        self.task, self.reward_mode, self.library = task, reward_mode, library
+        prefix = namespace.rstrip('/') + '/' if namespace else ''
+        self.reset_client = node.create_client(ResetEpisode, prefix + 'reset_episode')
+        self.step_client = node.create_client(StepPrimitive, prefix + 'step_primitive')
+        self.info: EnvInfo | None = None
+        self.spec = None
+
+    def wait_for_sim(self, timeout: float) -> bool:
+        return self.reset_client.wait_for_service(timeout_sec=timeout) and \
+            self.step_client.wait_for_service(timeout_sec=timeout)
+
+    def _call(self, client, request, while_waiting=None):
+        return call_service(client, request, self.timeout, while_waiting)
+
+    def reset(self, seed: int):
+        request = ResetEpisode.Request(session=self.session, task=self.task, reward_mode=self.reward_mode,
+                                       seed=int(seed), library=self.library)
+        response = self._call(self.reset_client, request)
+        if response.error_code != PrimitiveResult.OK:
+            raise ValueError(f'the sim refused to reset: {response.error_message}')
+        if self.info is None or self.spec != response.spec:
+            self.spec = response.spec
+            self.info = info_from_spec(response.spec, self.library or 'primitives')
+        return np.asarray(response.observation, np.float32), self.info
+
+    def step(self, ptype, params, while_waiting=None) -> StepOutcome:
+        request = StepPrimitive.Request(session=self.session)
+        request.primitive = Primitive(type=int(ptype), params=floats(params))
+        r = self._call(self.step_client, request, while_waiting).result
+        return StepOutcome(np.asarray(r.observation, np.float32), float(r.reward), r.success, r.terminal,
+                           r.truncated, int(r.execution_length), int(r.episode_length), int(r.error_code),
+                           r.error_message)

@@ -1,0 +1,64 @@
+"""System test: sim, learner and evolver as processes; evolved transitions reach the learner's buffer D."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import torch
+
+from conftest import ROOT
+from test_learner_node import SMALL, start_learner, start_sim, wait_exit
+
+EVOLVER_YAML = str(ROOT / 'ros2_ws/src/erlap_evolver/config/evolver.yaml')
+
+
+def test_evolver_executes_rl_and_evolved_sequences_into_the_learners_buffer(launch, ros, tmp_path):
+    from erlap_msgs.msg import PopulationSummary, Transition
+    from erlap_learner.ros_env import EXPERIENCE_QOS
+
+    experience, summaries = [], []
+    ros.node.create_subscription(Transition, '/erlap/experience', experience.append, EXPERIENCE_QOS)
+    ros.node.create_subscription(PopulationSummary, '/erlap/population', summaries.append, 10)
+    run = tmp_path / 'run'
+    start_sim(launch)
+    evolver = launch('erlap_evolver', 'evolver_node', '--ros-args', '--params-file', EVOLVER_YAML,
+                     '-p', 'task:=reach', '-p', f'state_path:={run}/populations.json', '-p', 'evolve_every:=3',
+                     '-p', 'summary_period:=1.0', '-p', 'save_every:=5')
+    learner = start_learner(launch, run, '-p', 'total_env_steps:=1200')
+    assert wait_exit(learner, 400) == 0, learner.log()[-3000:]
+    time.sleep(2.0)
+    assert evolver.alive(), evolver.log()[-3000:]
+
+    # the learner's replay buffer holds transitions of all three sources
+    buffer = torch.load(run / 'checkpoints/learner.pt', weights_only=True)['buffer']
+    by_source = torch.bincount(buffer['source'].long(), minlength=3).tolist()
+    assert all(n > 0 for n in by_source), by_source
+    assert buffer['size'] == sum(by_source)
+
+    # the evolver published them with their tags, whole episodes each closed by its last transition
+    evolved = [t for t in experience if t.source in ('p_s', 'p_d')]
+    assert {t.source for t in evolved} == {'p_s', 'p_d'}
+    episodes = {}
+    for t in evolved:
+        episodes.setdefault(t.episode_id, []).append(t)
+    closed = [e for e in episodes.values() if e[-1].terminal or e[-1].truncated]
+    assert len(closed) >= len(episodes) - 1      # the one in flight at shutdown may be open
+    assert all([t.step for t in e] == list(range(len(e))) for e in closed)
+
+    # evolution happened: offspring of several operators, some re-instantiated by the learner
+    last = summaries[-1]
+    assert last.success_size > 0 and last.development_size > 0 and last.executions > 0
+    assert last.instantiations > 0
+    assert any(o.startswith('mutation_') for o in last.development_origins + last.success_origins)
+
+    # the populations survive a restart of the evolver
+    assert evolver.stop() == 0
+    saved = json.loads((run / 'populations.json').read_text())
+    assert len(saved['success']) == last.success_size
+    evolver = launch('erlap_evolver', 'evolver_node', '--ros-args', '--params-file', EVOLVER_YAML,
+                     '-p', 'task:=reach', '-p', f'state_path:={run}/populations.json')
+    deadline = time.monotonic() + 30
+    while 'reloaded populations' not in evolver.log() and time.monotonic() < deadline:
+        time.sleep(0.5)
+    assert f'|P_s| {len(saved["success"])}' in evolver.log(), evolver.log()[-2000:]

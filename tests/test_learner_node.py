@@ -1,0 +1,118 @@
+"""System tests of the learner node against the real sim node, as separate processes."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import time
+
+import numpy as np
+import pytest
+import torch
+
+from conftest import ROOT
+
+LEARNER_YAML = str(ROOT / 'ros2_ws/src/erlap_learner/config/learner.yaml')
+SMALL = ['-p', 'sac.hidden:=[128,128]', '-p', 'sac.batch_size:=128', '-p', 'warmup_steps:=200',
+         '-p', 'learning_starts:=200']
+
+
+def start_sim(launch, *extra):
+    return launch('erlap_sim', 'sim_node', '--ros-args', '-p', 'task:=reach', '-p', 'max_execution_length:=60',
+                  *extra)
+
+
+def start_learner(launch, run_dir, *extra):
+    return launch('erlap_learner', 'learner_node', '--ros-args', '--params-file', LEARNER_YAML,
+                  '-p', 'task:=reach', '-p', f'run_dir:={run_dir}', '-p', 'progress_period:=2.0', *SMALL, *extra)
+
+
+def wait_exit(node, timeout):
+    try:
+        return node.proc.wait(timeout)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f'{node.name} still running after {timeout} s:\n{node.log()[-3000:]}')
+
+
+def load_checkpoint(run_dir):
+    return torch.load(run_dir / 'checkpoints' / 'learner.pt', weights_only=True)
+
+
+def test_learner_learns_reach_through_the_real_sim(launch, tmp_path):
+    """Fixed seed, 4000 primitives (about two CPU minutes here), then 100 deterministic evaluation episodes."""
+    run = tmp_path / 'run'
+    start_sim(launch)
+    learner = start_learner(launch, run, '-p', 'total_env_steps:=4000', '-p', 'seed:=1')
+    assert wait_exit(learner, 600) == 0, learner.log()[-3000:]
+    assert 'success' in learner.log() and 'steps/s' in learner.log()     # the progress line
+    result = subprocess.run([str(ROOT / 'scripts/evaluate'), str(run / 'checkpoints/learner.pt'),
+                             '--episodes', '100'], capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stderr
+    evaluation = json.loads((run / 'evaluation.json').read_text())
+    assert evaluation['episodes'] == 100
+    assert evaluation['success_rate'] >= 0.7, evaluation
+
+
+def test_learner_publishes_serves_instantiation_and_resumes_exactly(launch, ros, tmp_path):
+    from erlap_msgs.msg import LearnerStats, PrimitiveSequence, Transition
+    from erlap_msgs.srv import InstantiatePrimitive
+    from erlap_learner.ros_env import EXPERIENCE_QOS
+
+    experience, sequences, stats = [], [], []
+    ros.node.create_subscription(Transition, '/erlap/experience', experience.append, EXPERIENCE_QOS)
+    ros.node.create_subscription(PrimitiveSequence, '/erlap/rl_sequences', sequences.append, 100)
+    ros.node.create_subscription(LearnerStats, '/erlap/learner_stats', stats.append, 10)
+    run = tmp_path / 'run'
+    start_sim(launch)
+    learner = start_learner(launch, run, '-p', 'total_env_steps:=400', '-p', 'checkpoint_every:=10')
+
+    client = ros.service(InstantiatePrimitive, '/erlap/instantiate_primitive', timeout=60)
+    deadline = time.monotonic() + 60
+    while True:
+        ok = ros.call(client, InstantiatePrimitive.Request(state=[0.1] * 12, type=0))
+        if ok.error_code != InstantiatePrimitive.Response.NOT_READY or time.monotonic() > deadline:
+            break
+        time.sleep(0.2)
+    assert ok.error_code == 0 and len(ok.params) == 4 and all(abs(v) <= 1 for v in ok.params)
+    open_params = ros.call(client, InstantiatePrimitive.Request(state=[0.1] * 12, type=3, deterministic=True))
+    assert len(open_params.params) == 1
+    assert ros.call(client, InstantiatePrimitive.Request(state=[0.1] * 12, type=9)).error_code == 2
+    assert ros.call(client, InstantiatePrimitive.Request(state=[0.1] * 5, type=0)).error_code == 11
+    assert ros.call(client, InstantiatePrimitive.Request(state=[float('nan')] * 12, type=0)).error_code == 11
+
+    assert wait_exit(learner, 300) == 0, learner.log()[-3000:]
+    first = load_checkpoint(run)['counters']
+    assert first['env_steps'] >= 400
+    time.sleep(1.0)
+    # every transition and every episode was published, with consistent fields
+    assert len(experience) == first['env_steps'] and all(t.source == 'rl' for t in experience)
+    assert len(sequences) == first['episodes']
+    assert sum(len(s.primitives) for s in sequences) == first['env_steps']
+    ends = [t for t in experience if t.terminal or t.truncated]
+    assert len(ends) == first['episodes']
+    s = sequences[0]
+    assert s.origin == 'rl' and s.task == 'reach' and s.fitness == pytest.approx(
+        sum(t.reward for t in experience if t.episode_id == s.id), abs=1e-4)
+    assert stats and stats[-1].env_steps > 0 and stats[-1].sources == ['rl', 'p_s', 'p_d']
+
+    # resume: counters continue from the checkpoint, the episode log is appended
+    learner = start_learner(launch, run, '-p', 'total_env_steps:=600', '-p', 'resume:=true')
+    assert wait_exit(learner, 300) == 0, learner.log()[-3000:]
+    assert f'resumed at {first["env_steps"]} steps / {first["episodes"]} episodes' in learner.log()
+    second = load_checkpoint(run)['counters']
+    assert second['env_steps'] >= 600 and second['episodes'] > first['episodes']
+    with open(run / 'episodes.csv') as f:
+        episodes = [int(row['episode']) for row in csv.DictReader(f)]
+    assert episodes == list(range(1, second['episodes'] + 1))
+    assert len({t.episode_id for t in experience}) == second['episodes']   # no episode id reused
+
+
+def test_learner_waits_for_a_missing_sim_and_starts_when_it_appears(launch, tmp_path):
+    run = tmp_path / 'run'
+    learner = start_learner(launch, run, '-p', 'total_env_steps:=50')
+    time.sleep(4.0)
+    assert learner.alive() and 'waiting for the sim' in learner.log()
+    start_sim(launch)
+    assert wait_exit(learner, 120) == 0, learner.log()[-3000:]
+    assert load_checkpoint(run)['counters']['env_steps'] >= 50

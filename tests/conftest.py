@@ -13,6 +13,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / 'scripts' / 'lib'))   # rostools
+sys.path.insert(0, str(ROOT / 'tests'))             # erlap_nodes
 
 # Isolate every test run: its own domain, discovery on this machine only. Set before rclpy initializes.
 os.environ.setdefault('ROS_DOMAIN_ID', str(random.Random(os.getpid()).randint(10, 99)))

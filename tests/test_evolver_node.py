@@ -7,8 +7,7 @@ import time
 
 import torch
 
-from conftest import ROOT
-from test_learner_node import SMALL, start_learner, start_sim, wait_exit
+from erlap_nodes import ROOT, start_learner, start_sim, wait_exit
 
 EVOLVER_YAML = str(ROOT / 'ros2_ws/src/erlap_evolver/config/evolver.yaml')
 

@@ -70,6 +70,7 @@ class EvolverNode(Node):
         self.stop = threading.Event()
         self.populations: Populations | None = None
         self.task = value['task']
+        self.execution_count = 0
 
     # -- setup ----------------------------------------------------------------------------------------
     def connect(self) -> None:
@@ -92,6 +93,7 @@ class EvolverNode(Node):
         if self.state_path.is_file():
             try:
                 self.populations.load(self.state_path)
+                self.execution_count = self.populations.executions    # ids continue after a restart
                 s = self.populations.summary()
                 self.get_logger().info(f'reloaded populations from {self.state_path}: |P_s| {s["success_size"]}, '
                                        f'|P_d| {s["development_size"]}, {s["executions"]} executions')
@@ -130,7 +132,8 @@ class EvolverNode(Node):
         """Run an individual in the evolver's session; publish each transition. Returns (f, success, genes as
         executed), or None if it could not finish (stop requested, sim gone)."""
         obs, _ = self.sim.reset(ind.seed)
-        episode = f'{ind.id}#{ind.samples + 1}'
+        self.execution_count += 1
+        episode = f'{ind.id}#{self.execution_count}'     # one id per execution attempt
         executed: list[Gene] = []
         pending: Experience | None = None
         f, success = 0.0, False

@@ -26,9 +26,9 @@
       batch_size: 256
       gamma: 0.9               # per primitive; episodes are 2-20 primitives
       tau: 0.005
-      actor_lr: 0.001
-      critic_lr: 0.001
-      alpha_lr: 0.001
+      actor_lr: 0.0003
+      critic_lr: 0.0003
+      alpha_lr: 0.0003
       initial_alpha: 0.2
       type_entropy_scale: 0.5  # target entropy of pi_a = 0.5 log(n_types)
       param_entropy_per_dim: -1.0   # target entropy of pi_p^a = -d_a

@@ -118,7 +118,7 @@ class LearnerNode(Node):
     def publish_episode(self, record: EpisodeRecord) -> None:
         self.sequence_pub.publish(sequence_to_msg(record, self.learner.info.task))
         c = self.learner.counters
-        self.episode_log.writerow([c.episodes + 1, c.env_steps, c.low_level_steps, f'{record.fitness:.6g}',
+        self.episode_log.writerow([c.episodes, c.env_steps, c.low_level_steps, f'{record.fitness:.6g}',
                                    int(record.success), len(record.primitives), f'{time.monotonic() - self.t0:.2f}'])
 
     def connect(self) -> None:

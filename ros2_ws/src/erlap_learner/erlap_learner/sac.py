@@ -29,9 +29,9 @@ class SACConfig:
     batch_size: int = 256
     gamma: float = 0.9                       # discount per primitive: episodes are 2-20 primitives long
     tau: float = 0.005                       # Polyak rate of the target critics
-    actor_lr: float = 1e-3                   # task and parameter networks
-    critic_lr: float = 1e-3
-    alpha_lr: float = 1e-3
+    actor_lr: float = 3e-4                   # task and parameter networks (1e-3 learned reach faster, then collapsed)
+    critic_lr: float = 3e-4
+    alpha_lr: float = 3e-4
     initial_alpha: float = 0.2               # both temperatures start here
     # target entropies: H_t = type_entropy_scale * log(n_types) (a fraction of the uniform choice's),
     # H_p^a = param_entropy_per_dim * d_a (SAC's -dim(A) heuristic per type)

@@ -58,7 +58,7 @@ def test_reset_and_execute_round_trip_across_processes(sim, ros):
     lifted = ros.call(step, StepPrimitive.Request(session='learner', primitive=Primitive(
         type=Primitive.REACH, params=up.tolist()))).result
     assert lifted.error_code == PrimitiveResult.OK and lifted.success and lifted.terminal
-    assert math.isclose(lifted.reward, 1.0)
+    assert math.isclose(lifted.reward, (150 - 20) / 150, rel_tol=1e-6)   # success pays the rest of the horizon
     assert node.alive()
 
 

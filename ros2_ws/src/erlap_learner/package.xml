@@ -12,6 +12,7 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <!-- torch, numpy, rosbags and mcap come from pip (requirements/python.txt) -->
 
   <test_depend>python3-pytest</test_depend>

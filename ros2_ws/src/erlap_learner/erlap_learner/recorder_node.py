@@ -1,23 +1,100 @@
-"""recorder: declared now so `ros2 run erlap_learner recorder` resolves; its behaviour lands with its own issue."""
+"""recorder: writes ERLAP's experience topics to a rosbag2-format MCAP bag (metadata.yaml v9 + .mcap).
 
+Messages are taken serialized (raw subscriptions: CDR bytes, never deserialized here) and written with
+the ``rosbags`` writer, type definitions and hashes embedded. Complete chunks go to disk every
+``flush_period`` seconds; after a kill -9, ``scripts/repair_bag <bag>`` restores a complete bag from them.
+On a ROS 2 distribution, ``ros2 bag record -s mcap /erlap/experience ...`` records the same topics.
+"""
+
+from __future__ import annotations
+
+import signal
 import sys
+import time
 
 import rclpy
+from erlap_msgs.msg import LearnerStats, PopulationSummary, PrimitiveSequence, Transition
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from .bag import BagWriter, erlap_typestore
+from .ros_env import EXPERIENCE_QOS, EXPERIENCE_TOPIC, POPULATION_TOPIC, RL_SEQUENCES_TOPIC, STATS_TOPIC
+
+TOPICS = {  # topic -> (message class, QoS)
+    EXPERIENCE_TOPIC: (Transition, EXPERIENCE_QOS),
+    RL_SEQUENCES_TOPIC: (PrimitiveSequence, EXPERIENCE_QOS),
+    POPULATION_TOPIC: (PopulationSummary, 10),
+    STATS_TOPIC: (LearnerStats, 10),
+}
+
+
+def type_name(cls) -> str:
+    return f'erlap_msgs/msg/{cls.__name__}'
 
 
 class RecorderNode(Node):
     def __init__(self):
         super().__init__('recorder')
+        self.declare_parameter('bag_path', 'runs/recorder/bag')   # a bag directory; must not exist yet
+        self.declare_parameter('topics', list(TOPICS))
+        self.declare_parameter('flush_period', 1.0)                # s between flushes of complete chunks
+        self.declare_parameter('split_size_mb', 0.0)               # > 0: start a new bag after this many MB
+        self.declare_parameter('split_duration', 0.0)              # > 0: ... or after this many seconds
+        self.declare_parameter('report_period', 10.0)
+        topics = list(self.get_parameter('topics').value)
+        unknown = [t for t in topics if t not in TOPICS]
+        if unknown:
+            raise ValueError(f'cannot record {unknown}: known topics are {list(TOPICS)}')
+        path = self.get_parameter('bag_path').value
+        self.bag = BagWriter(path, {t: type_name(TOPICS[t][0]) for t in topics}, erlap_typestore(),
+                             split_bytes=int(self.get_parameter('split_size_mb').value * 1e6),
+                             split_seconds=float(self.get_parameter('split_duration').value))
+        self.counts = dict.fromkeys(topics, 0)
+        for topic in topics:
+            cls, qos = TOPICS[topic]
+            self.create_subscription(cls, topic, self._writer_for(topic), qos, raw=True)
+        self.create_timer(float(self.get_parameter('flush_period').value), self.bag.flush)
+        self.create_timer(float(self.get_parameter('report_period').value), self.report)
+        self.get_logger().info(f'recording {", ".join(topics)} to {path}')
+
+    def _writer_for(self, topic: str):
+        def write(data: bytes) -> None:
+            self.bag.write(topic, time.time_ns(), data)
+            self.counts[topic] += 1
+        return write
+
+    def report(self) -> None:
+        self.get_logger().info('recorded ' + ', '.join(f'{t} {n}' for t, n in self.counts.items()))
+
+    def close(self) -> None:
+        self.bag.close()
+        self.report()
+        self.get_logger().info(f'bag closed: {", ".join(str(p) for p in self.bag.bags)}')
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    node = RecorderNode()
-    node.get_logger().error('recorder is not implemented yet in this version of ERLAP')
-    node.destroy_node()
-    rclpy.try_shutdown()
-    sys.exit(1)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        node = RecorderNode()
+    except Exception as err:     # noqa: BLE001 - bad topics, an existing bag directory (WriterError) ...
+        print(f'recorder: {err}', file=sys.stderr)
+        rclpy.try_shutdown()
+        sys.exit(2)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    stopping = []      # set by SIGINT/SIGTERM; the loop below then closes the bag
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stopping.append(True))
+    try:
+        while not stopping and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    except ExternalShutdownException:
+        pass
+    finally:
+        node.close()
+        node.destroy_node()
+        rclpy.try_shutdown()
 
 
 if __name__ == '__main__':

@@ -1,0 +1,185 @@
+"""Audit a bag: what experience the learner saw (paper Fig. 7, Eq. 8), streamed with bounded memory.
+
+    python -m erlap_learner.audit <bag> [--out DIR] [--every 500]
+
+Reads any rosbag2 bag holding ERLAP topics (this project's recorder or ``ros2 bag record``), taking the
+message definitions from the bag itself, and writes to DIR (default <bag>/audit):
+  proportion.csv / proportion.png  successful / failed experience over transitions (Eq. 8), per source
+  types.csv / types.png            share of each primitive type per window of transitions
+  fitness.csv / fitness.png        RL episode fitness, and P_s / P_d fitness from population summaries
+  summary.json                     totals
+A transition is successful experience when its episode reached the goal; until the bag holds more
+transitions than the replay buffer's capacity, these counts are exactly D's content.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from collections import Counter, defaultdict
+from pathlib import Path
+
+from rosbags.highlevel import AnyReader
+
+SOURCES = ('rl', 'p_s', 'p_d')
+TYPE_NAMES = {0: 'reach', 1: 'grasp', 2: 'release', 3: 'open', 4: 'micro_move', 5: 'atomic'}
+
+
+class ExperienceAudit:
+    def __init__(self, every: int = 500):
+        self.every = every
+        self.transitions = 0
+        self.by_source = Counter()
+        self.successful = Counter()            # per source, transitions of successful episodes
+        self.open = defaultdict(Counter)       # episode id -> transitions per source, until its end
+        self.rows: list[dict] = []
+        self.type_window = Counter()
+        self.type_rows: list[dict] = []
+        self.fitness_rows: list[dict] = []
+        self.population_rows: list[dict] = []
+
+    def transition(self, msg) -> None:
+        self.transitions += 1
+        self.by_source[msg.source] += 1
+        self.open[msg.episode_id][msg.source] += 1
+        self.type_window[TYPE_NAMES.get(msg.primitive.type, str(msg.primitive.type))] += 1
+        if msg.terminal or msg.truncated:
+            counts = self.open.pop(msg.episode_id)
+            if msg.success:
+                self.successful.update(counts)
+        if self.transitions % self.every == 0:
+            self.sample()
+
+    def sample(self) -> None:
+        ok, total = sum(self.successful.values()), sum(self.by_source.values())
+        row = {'transitions': self.transitions, 'successful': ok, 'failed': total - ok,
+               'proportion': ok / (total - ok) if total > ok else float('inf')}
+        for s in SOURCES:
+            row[f'{s}'] = self.by_source[s]
+            row[f'{s}_successful'] = self.successful[s]
+            failed = self.by_source[s] - self.successful[s]
+            row[f'{s}_proportion'] = self.successful[s] / failed if failed else float('nan')
+        self.rows.append(row)
+        n = sum(self.type_window.values())
+        self.type_rows.append({'transitions': self.transitions,
+                               **{name: self.type_window[name] / n for name in TYPE_NAMES.values()}})
+        self.type_window.clear()
+
+    def sequence(self, msg) -> None:
+        self.fitness_rows.append({'transitions': self.transitions, 'episode': msg.id, 'origin': msg.origin,
+                                  'fitness': msg.fitness, 'success': int(msg.success)})
+
+    def population(self, msg) -> None:
+        self.population_rows.append({'transitions': self.transitions, 'success_best': msg.success_best,
+                                     'success_mean': msg.success_mean, 'development_best': msg.development_best,
+                                     'success_size': msg.success_size, 'development_size': msg.development_size})
+
+
+def read(bag: Path, audit: ExperienceAudit) -> None:
+    handlers = {'erlap_msgs/msg/Transition': audit.transition, 'erlap_msgs/msg/PrimitiveSequence': audit.sequence,
+                'erlap_msgs/msg/PopulationSummary': audit.population}
+    with AnyReader([bag]) as reader:
+        connections = [c for c in reader.connections if c.msgtype in handlers]
+        for connection, _, raw in reader.messages(connections=connections):
+            handlers[connection.msgtype](reader.deserialize(raw, connection.msgtype))
+    if audit.transitions % audit.every:
+        audit.sample()
+
+
+def write_csv(path: Path, rows: list[dict]) -> None:
+    with open(path, 'w', newline='') as f:
+        if rows:
+            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+
+
+def plots(audit: ExperienceAudit, out: Path) -> None:
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    import numpy as np
+    x = [r['transitions'] for r in audit.rows]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(x, [r['proportion'] for r in audit.rows], color='black', label='all sources')
+    for s, color in zip(SOURCES, ('tab:blue', 'tab:green', 'tab:orange')):
+        ax.plot(x, [r[f'{s}_proportion'] for r in audit.rows], color=color, label=s, alpha=0.8)
+    ax.set_xlabel('transitions recorded')
+    ax.set_ylabel('successful / failed experience (Eq. 8)')
+    ax.set_title('experience distribution')
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / 'proportion.png', dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    tx = [r['transitions'] for r in audit.type_rows]
+    names = [n for n in TYPE_NAMES.values() if any(r[n] for r in audit.type_rows)]
+    if names:
+        ax.stackplot(tx, *[[r[n] for r in audit.type_rows] for n in names], labels=names)
+    ax.set_xlabel('transitions recorded')
+    ax.set_ylabel(f'share per window of {audit.every}')
+    ax.set_ylim(0, 1)
+    ax.set_title('primitive types used')
+    ax.legend(loc='upper right', fontsize='small')
+    fig.tight_layout()
+    fig.savefig(out / 'types.png', dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    if audit.fitness_rows:
+        f = np.array([r['fitness'] for r in audit.fitness_rows])
+        fx = np.array([r['transitions'] for r in audit.fitness_rows])
+        ax.plot(fx, f, '.', ms=2, alpha=0.3, color='tab:blue', label='RL episode fitness')
+        w = max(1, min(50, len(f) // 5))
+        ax.plot(fx[w - 1:], np.convolve(f, np.ones(w) / w, 'valid'), color='tab:blue')
+    if audit.population_rows:
+        px = [r['transitions'] for r in audit.population_rows]
+        ax.plot(px, [r['success_best'] for r in audit.population_rows], color='tab:green', label='P_s best')
+        ax.plot(px, [r['success_mean'] for r in audit.population_rows], '--', color='tab:green', label='P_s mean')
+        ax.plot(px, [r['development_best'] for r in audit.population_rows], color='tab:orange', label='P_d best')
+    ax.set_xlabel('transitions recorded')
+    ax.set_ylabel('fitness (accumulated reward)')
+    ax.set_title('fitness over training')
+    ax.legend(fontsize='small')
+    fig.tight_layout()
+    fig.savefig(out / 'fitness.png', dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('bag')
+    parser.add_argument('--out')
+    parser.add_argument('--every', type=int, default=500, help='transitions between samples')
+    parser.add_argument('--no-plots', action='store_true')
+    args = parser.parse_args(argv)
+    bag = Path(args.bag)
+    out = Path(args.out) if args.out else bag / 'audit'
+    audit = ExperienceAudit(args.every)
+    try:
+        read(bag, audit)
+    except Exception as err:      # noqa: BLE001 - any unreadable bag: say which and why
+        print(f'audit: cannot read {bag}: {err}', file=sys.stderr)
+        return 1
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(out / 'proportion.csv', audit.rows)
+    write_csv(out / 'types.csv', audit.type_rows)
+    write_csv(out / 'fitness.csv', audit.fitness_rows)
+    if not args.no_plots:
+        plots(audit, out)
+    ok = sum(audit.successful.values())
+    summary = {'transitions': audit.transitions, 'by_source': dict(audit.by_source),
+               'successful': ok, 'failed': audit.transitions - ok,
+               'successful_by_source': dict(audit.successful), 'rl_episodes': len(audit.fitness_rows),
+               'population_summaries': len(audit.population_rows), 'open_episodes': len(audit.open)}
+    (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
+    print(f'{bag}: {audit.transitions} transitions ({", ".join(f"{s} {audit.by_source[s]}" for s in SOURCES)}), '
+          f'{ok} successful; {len(audit.fitness_rows)} RL episodes -> {out}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

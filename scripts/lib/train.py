@@ -1,7 +1,7 @@
 """scripts/train: sim, learner and evolver as separate ROS 2 processes, then evaluation, plot and summary.
 
 Leaves a run directory: config.json, logs/, checkpoints/learner.pt, populations.json, episodes.csv,
-learning_curve.png, evaluation.json/.csv. Ctrl-C stops every node cleanly (checkpoint and populations
+learning_curve.png, evaluation.json/.csv, and bag/ (the recorder's MCAP bag with its audit/). Ctrl-C stops every node cleanly (checkpoint and populations
 saved) and still evaluates what was learned.
 """
 
@@ -106,12 +106,14 @@ def main(argv=None) -> int:
                     ['--params-file', str(CONFIG / 'erlap_learner/config/learner.yaml'), *common,
                      '-p', f'run_dir:={run}', '-p', f'total_env_steps:={args.steps}', '-p', f'seed:={args.seed}',
                      '-p', f'replay_mode:={args.replay_mode}', '-p', f'resume:={str(args.resume).lower()}'], logs)
-    nodes = [learner, sim]
+    recorder = start('recorder', 'erlap_learner', 'recorder', ['-p', f'bag_path:={run / "bag"}'], logs)
+    nodes = [learner, sim, recorder]
     if not args.no_evolver:
         nodes.insert(1, start('evolver', 'erlap_evolver', 'evolver_node',
                               ['--params-file', str(CONFIG / 'erlap_evolver/config/evolver.yaml'), *common,
                                '-p', f'state_path:={run / "populations.json"}', '-p', f'seed:={args.seed}'], logs))
-    print(f'run directory {run}\nnodes: sim, learner{"" if args.no_evolver else ", evolver"} (logs in {logs})',
+    print(f'run directory {run}\nnodes: sim, learner{"" if args.no_evolver else ", evolver"}, recorder '
+          f'(logs in {logs})',
           flush=True)
     t0, offset, interrupted = time.monotonic(), 0, False
     try:
@@ -125,7 +127,8 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         interrupted = True
         print('\nstopping: the learner saves its checkpoint, the evolver its populations', flush=True)
-    for node in nodes:          # learner first: its final checkpoint needs nothing from the others
+    for node in nodes:          # learner first (its final checkpoint needs nothing from the others),
+                                # the recorder last, after everyone's final messages
         stop(node)
     follow(logs / 'learner.log', offset)
     wall = time.monotonic() - t0
@@ -139,11 +142,12 @@ def main(argv=None) -> int:
     if evaluate.returncode != 0:
         return evaluate.returncode
     result = json.loads((run / 'evaluation.json').read_text())
+    subprocess.run([str(ROOT / 'scripts' / 'audit_bag'), str(run / 'bag')])
     print(f'\nsummary: {args.task} ({args.reward_mode}), {"ERLAP" if not args.no_evolver else "evolution off"}, '
           f'{result["env_steps"]} RL steps in {wall / 60:.1f} min{" (interrupted)" if interrupted else ""}\n'
           f'  evaluation success rate {100 * result["success_rate"]:.1f}% over {result["episodes"]} episodes, '
           f'return {result["return_mean"]:.3f} ± {result["return_std"]:.3f}\n'
-          f'  learning curve {curve}\n  run directory {run}')
+          f'  learning curve {curve}\n  experience audit {run / "bag" / "audit"}\n  run directory {run}')
     return 0
 
 

@@ -45,6 +45,9 @@ class EvolverNode(Node):
         self.declare_parameter('session', 'evolver')
         self.declare_parameter('state_path', 'runs/evolver/populations.json')
         self.declare_parameter('success_share', 0.5)      # share of executions drawn from P_s (rest: P_d)
+        # EA transitions per RL transition at most: 1.0 = the paper's fairness rule (half of all env steps
+        # from the networks, half from the populations); 0 = no limit
+        self.declare_parameter('steps_per_rl_step', 1.0)
         self.declare_parameter('save_every', 10)          # executions between saves of the populations
         self.declare_parameter('summary_period', 5.0)     # s between population summaries
         self.declare_parameter('deterministic_instantiation', False)   # mean instead of sampled params
@@ -71,6 +74,8 @@ class EvolverNode(Node):
         self.populations: Populations | None = None
         self.task = value['task']
         self.execution_count = 0
+        self.rl_steps = 0          # primitives of the RL sequences received
+        self.own_steps = 0         # primitives this node executed
 
     # -- setup ----------------------------------------------------------------------------------------
     def connect(self) -> None:
@@ -154,6 +159,7 @@ class EvolverNode(Node):
             pending = Experience(episode, step, obs, gene.ptype, params, out.reward, out.observation,
                                  out.terminal, out.truncated, out.success, out.execution_length, source)
             executed.append(Gene(gene.ptype, np.asarray(params, np.float32)))
+            self.own_steps += 1
             f += out.reward
             success = success or out.success
             obs = out.observation
@@ -172,11 +178,16 @@ class EvolverNode(Node):
         """Take in RL sequences, evolve when due, execute one individual. False when there was nothing to do."""
         pops = self.populations
         while self.rl_sequences:
-            ind = self.individual_from_msg(self.rl_sequences.popleft())
+            msg = self.rl_sequences.popleft()
+            self.rl_steps += len(msg.primitives)
+            ind = self.individual_from_msg(msg)
             if ind is not None:
                 pops.offer_rl(ind)
                 if pops.generation_due():
                     pops.evolve()
+        ratio = float(self.value['steps_per_rl_step'])
+        if ratio > 0 and self.own_steps >= ratio * self.rl_steps:
+            return False            # wait for the learner: keep the share of EA steps
         use_success = pops.success and (not pops.development or self.rng.random() < self.value['success_share'])
         ind = pops.sample_success() if use_success else pops.sample_development()
         if ind is None:

@@ -17,8 +17,10 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from .learner import EnvInfo, EpisodeRecord, Experience, StepOutcome
 from .policies import ActionSpace
 
-# Experience must not be dropped: reliable delivery with a deep queue for bursts.
-EXPERIENCE_QOS = QoSProfile(depth=10000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
+# Experience must not be dropped: reliable, with histories deep enough to absorb a burst of 100,000
+# transitions while a subscriber catches up. (KEEP_ALL measured far slower here: rclpy + Fast DDS
+# throttled the publisher to about 2,000 messages/s and still lost samples.)
+EXPERIENCE_QOS = QoSProfile(depth=100_000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 EXPERIENCE_TOPIC = '/erlap/experience'
 RL_SEQUENCES_TOPIC = '/erlap/rl_sequences'
 STATS_TOPIC = '/erlap/learner_stats'

@@ -206,10 +206,13 @@ class PrimitiveEnv:
             self.done = True
             raise PrimitiveError(ErrorCode.INTERNAL_ERROR, 'simulation diverged; the episode is over')
         self.episode_length += l
-        success = self.task.success(self.data)
+        lost = not self.task.objects_in_scene(self.data)     # an object off the table ends the episode
+        success = not lost and self.task.success(self.data)
         cap = self.config.max_execution_length
         if self.config.reward_mode == 'sparse':
             reward = 1.0 if success else 0.0
+        elif lost:
+            reward = 0.0
         elif success:
             # the episode ends here; the goal would pay its maximum for the rest of the horizon
             reward = (cap - (self.episode_length - l)) / cap
@@ -218,7 +221,7 @@ class PrimitiveEnv:
             # an episode's return is the time average of the robosuite-style reward over L, so cheap
             # primitives cannot farm reward by hovering and finishing early always pays most
             reward = self.task.dense_reward(self.data) * l / cap
-        truncated = not success and self.episode_length >= self.config.max_execution_length
+        truncated = not success and (lost or self.episode_length >= self.config.max_execution_length)
         self.done = success or truncated
         self._obs = self._observe()
         return StepResult(self._obs.copy(), float(reward), bool(success), bool(success), bool(truncated), l,

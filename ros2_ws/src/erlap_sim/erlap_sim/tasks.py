@@ -79,6 +79,15 @@ class Task:
         model.body_mass[body] = mass
         model.body_inertia[body] = mass * (2 * half) ** 2 / 6.0
 
+    def objects_in_scene(self, data: mujoco.MjData) -> bool:
+        """Every object is still above the table area. False when one was knocked off or thrown by a
+        contact blow-up (seen: a grasp pinching a cube edge against the table launched it upward)."""
+        for body in self.objects:
+            x, y, z = self.pos(data, body)
+            if abs(x) > 0.6 or abs(y) > 0.6 or not TABLE_Z - 0.1 < z < TABLE_Z + 0.8:
+                return False
+        return True
+
     # -- interface ----------------------------------------------------------------------------
     def reset(self, model: mujoco.MjModel, data: mujoco.MjData, rng: np.random.Generator) -> None:
         raise NotImplementedError

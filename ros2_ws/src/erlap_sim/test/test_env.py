@@ -192,3 +192,12 @@ def test_spec_layout_covers_the_observation(lift_env):
     assert [f.start for f in spec.observation_layout[1:]] == ends[:-1]
     assert [p.name for p in spec.primitives] == ['reach', 'grasp', 'release', 'open', 'micro_move']
     assert [p.execution_length for p in spec.primitives] == [20, 20, 20, 1, 2]
+
+
+def test_an_object_thrown_off_the_table_ends_the_episode_without_success():
+    # found by the evolver: this grasp pinches the cube's edge against the table and MuJoCo launches it
+    env = PrimitiveEnv(task='lift')
+    env.reset(96)
+    result = env.step(prim.GRASP, [0.65, -0.21, -0.93, 0.67])
+    assert not env.task.objects_in_scene(env.data)
+    assert not result.success and result.truncated and env.done and result.reward < 0.01

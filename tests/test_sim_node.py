@@ -50,7 +50,7 @@ def test_reset_and_execute_round_trip_across_processes(sim, ros):
     result = answer.result.result
     assert result.error_code == PrimitiveResult.OK, result.error_message
     assert result.execution_length == 20 and result.episode_length == 20 and result.physics_steps == 500
-    assert feedback and feedback[-1] == 20 and feedback == sorted(feedback)
+    assert feedback and feedback == sorted(feedback) and feedback[-1] <= 20    # a topic: some may be missed
     assert len(result.observation) == spec.observation_dim
 
     up = np.array(params)

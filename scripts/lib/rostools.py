@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+import time
 
 import rclpy
 from rclpy.action import ActionClient
@@ -35,10 +36,13 @@ class RosClient:
 
     @staticmethod
     def wait(future, timeout: float = 30.0):
-        done = threading.Event()
-        future.add_done_callback(lambda _f: done.set())
-        if not done.wait(timeout):
-            raise TimeoutError('no answer in time')
+        """Block until the executor thread completes the future (polled: a done-callback would only run
+        on the executor's next wake-up)."""
+        deadline = time.monotonic() + timeout
+        while not future.done():
+            if time.monotonic() > deadline:
+                raise TimeoutError('no answer in time')
+            time.sleep(2e-4)
         return future.result()
 
     def call(self, client, request, timeout: float = 30.0):

@@ -116,6 +116,7 @@ def main(argv=None) -> int:
           f'(logs in {logs})',
           flush=True)
     t0, offset, interrupted = time.monotonic(), 0, False
+    signal.signal(signal.SIGTERM, signal.default_int_handler)    # SIGTERM stops as cleanly as Ctrl-C
     try:
         while learner.poll() is None:
             time.sleep(1.0)

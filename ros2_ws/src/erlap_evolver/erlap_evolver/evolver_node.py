@@ -12,6 +12,7 @@ absent or restarts, the node logs it, waits and retries.
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import threading
@@ -260,8 +261,13 @@ def main(args=None):
     except Exception as err:
         node.get_logger().fatal(f'evolver failed: {err!r}')
         code = 1
-    executor.shutdown()
+    executor.shutdown(timeout_sec=5.0)
     spinner.join(timeout=10)
+    if spinner.is_alive():
+        # state is saved; a callback that never returns (seen once, after its peers died) must not keep
+        # a stopping node alive
+        node.get_logger().error('executor did not stop; exiting anyway')
+        os._exit(code)
     node.destroy_node()
     rclpy.try_shutdown()
     sys.exit(code)

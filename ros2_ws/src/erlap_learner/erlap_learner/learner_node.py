@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import csv
 import math
+import os
 import signal
 import sys
 import threading
@@ -233,8 +234,13 @@ def main(args=None):
     except Exception as err:        # report, keep the checkpoint written by run()'s finally
         node.get_logger().fatal(f'learner failed: {err!r}')
         code = 1
-    executor.shutdown()
+    executor.shutdown(timeout_sec=5.0)
     spinner.join(timeout=10)
+    if spinner.is_alive():
+        # state is saved; a callback that never returns (seen once, after its peers died) must not keep
+        # a stopping node alive
+        node.get_logger().error('executor did not stop; exiting anyway')
+        os._exit(code)
     node.destroy_node()
     rclpy.try_shutdown()
     sys.exit(code)

@@ -25,7 +25,7 @@ from erlap_msgs.srv import ResetEpisode, StepPrimitive
 from geometry_msgs.msg import PoseStamped
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
@@ -77,12 +77,17 @@ class SimNode(Node):
         self.declare_parameter('feedback_every', 1)            # control steps between action feedbacks
         self._sessions: dict[str, Session] = {}
         self._sessions_lock = threading.Lock()
-        group = ReentrantCallbackGroup()
-        self.create_service(ResetEpisode, 'reset_episode', self._on_reset, callback_group=group)
-        self.create_service(StepPrimitive, 'step_primitive', self._on_step, callback_group=group)
-        self._action = ActionServer(self, ExecutePrimitive, 'execute_primitive', self._on_execute,
+        self.create_service(ResetEpisode, 'reset_episode', self._on_reset)
+        self.create_service(StepPrimitive, 'step_primitive', self._on_step)
+        # The action lives on a second node with its own two-thread executor, so one thread can run a
+        # primitive while the other takes its cancel request. The services stay on a single-threaded
+        # executor: rclpy's MultiThreadedExecutor lost about one service call in 17,000 here with two
+        # clients (a 30 s stall for the learner) and was slower.
+        self.action_node = Node('sim_action', context=self.context)
+        self._action = ActionServer(self.action_node, ExecutePrimitive, 'execute_primitive', self._on_execute,
                                     goal_callback=lambda _goal: GoalResponse.ACCEPT,
-                                    cancel_callback=lambda _goal: CancelResponse.ACCEPT, callback_group=group)
+                                    cancel_callback=lambda _goal: CancelResponse.ACCEPT,
+                                    callback_group=ReentrantCallbackGroup())
         self._joint_pub = self.create_publisher(JointState, 'joint_states', 10)
         self._pose_pub = self.create_publisher(PoseStamped, 'grip_pose', 10)
         self.get_logger().info(f'sim ready: default task {self._param("task")!r} '
@@ -205,20 +210,27 @@ class SimNode(Node):
         # hand pointing down, turned by yaw: q = Rz(yaw) * Rx(pi)
         pose.pose.orientation.x = math.cos(yaw / 2)
         pose.pose.orientation.y = math.sin(yaw / 2)
+        pose.pose.orientation.w = 0.0          # the message's default is 1, which would break the unit norm
         self._pose_pub.publish(pose)
 
 
 def main(args=None):
     rclpy.init(args=args)
     node = SimNode()
-    # two threads: one executes a primitive while the other serves cancels and a second session
-    executor = MultiThreadedExecutor(num_threads=2)
-    executor.add_node(node)
+    actions = MultiThreadedExecutor(num_threads=2)
+    actions.add_node(node.action_node)
+    action_thread = threading.Thread(target=actions.spin, daemon=True)
+    action_thread.start()
+    services = SingleThreadedExecutor()
+    services.add_node(node)
     try:
-        executor.spin()
+        services.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        actions.shutdown(timeout_sec=5.0)
+        action_thread.join(timeout=10)
+        node.action_node.destroy_node()
         node.destroy_node()
         rclpy.try_shutdown()
 

@@ -1,0 +1,161 @@
+"""The driver contract of docs/driver.md, checked against any node that serves the interfaces.
+
+By default the test starts the sim node. To check another driver (a real arm, another simulator), run it
+first, then:
+    ERLAP_DRIVER_NAMESPACE=/my_arm ERLAP_DRIVER_SESSION=arm scripts/test tests/test_driver_contract.py
+Only the interfaces are used: names, types, the TaskSpec it reports, results and error codes. The test
+moves the robot with REACH primitives inside the reported workspace only.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import threading
+
+import numpy as np
+import pytest
+from erlap_msgs.action import ExecutePrimitive
+from erlap_msgs.msg import Primitive, PrimitiveResult
+from erlap_msgs.srv import ResetEpisode, StepPrimitive
+from geometry_msgs.msg import PoseStamped
+from sensor_msgs.msg import JointState
+
+EXTERNAL = os.environ.get('ERLAP_DRIVER_NAMESPACE')
+SESSION = os.environ.get('ERLAP_DRIVER_SESSION', 'contract')
+JOINTS = [f'joint{k}' for k in range(1, 8)] + ['finger_left', 'finger_right']
+
+
+@pytest.fixture
+def driver(launch, ros):
+    if EXTERNAL is None:
+        launch('erlap_sim', 'sim_node', '--ros-args', '-p', 'task:=lift', '-r', '__ns:=/contract')
+    ns = (EXTERNAL or '/contract').rstrip('/')
+    return {'ns': ns, 'reset': ros.service(ResetEpisode, f'{ns}/reset_episode', timeout=60),
+            'step': ros.service(StepPrimitive, f'{ns}/step_primitive'),
+            'action': ros.action(ExecutePrimitive, f'{ns}/execute_primitive')}
+
+
+def reset(ros, driver, seed=1):
+    response = ros.call(driver['reset'], ResetEpisode.Request(session=SESSION, seed=seed))
+    assert response.error_code == PrimitiveResult.OK, response.error_message
+    return response
+
+
+def step(ros, driver, ptype, params, session=SESSION):
+    request = StepPrimitive.Request(session=session)
+    request.primitive = Primitive(type=ptype, params=[float(v) for v in params])
+    return ros.call(driver['step'], request, timeout=120).result
+
+
+def test_task_spec_is_self_consistent(ros, driver):
+    response = reset(ros, driver)
+    spec = response.spec
+    assert spec.task and spec.reward_mode in ('dense', 'sparse') and spec.max_execution_length > 0
+    assert spec.control_period > 0 and spec.max_reward > 0
+    # the layout tiles the observation exactly, in order, with units and frames named
+    start = 0
+    for field in spec.observation_layout:
+        assert field.start == start and field.size > 0 and field.name and field.unit
+        start += field.size
+    assert start == spec.observation_dim == len(response.observation)
+    assert all(math.isfinite(v) for v in response.observation)
+    assert spec.primitives, 'a driver serves at least one primitive type'
+    for p in spec.primitives:
+        assert p.type in (0, 1, 2, 3, 4, 5) and p.name and p.execution_length > 0
+        assert len(p.param_names) == len(p.param_units) == len(p.low) == len(p.high) > 0
+        assert all(lo < hi for lo, hi in zip(p.low, p.high))
+    assert len({p.type for p in spec.primitives}) == len(spec.primitives)
+
+
+def test_a_primitive_charges_its_length_and_returns_a_full_result(ros, driver):
+    spec = reset(ros, driver).spec
+    p = spec.primitives[0]
+    result = step(ros, driver, p.type, np.zeros(len(p.low)))
+    assert result.error_code == PrimitiveResult.OK, result.error_message
+    assert result.execution_length == p.execution_length == result.episode_length
+    assert len(result.observation) == spec.observation_dim and all(math.isfinite(v) for v in result.observation)
+    assert math.isfinite(result.reward) and result.reward <= spec.max_reward + 1e-6
+    assert not (result.terminal and not result.success)       # terminal means the goal holds
+
+
+def test_malformed_requests_get_their_error_codes_and_move_nothing(ros, driver):
+    spec = reset(ros, driver).spec
+    p = spec.primitives[0]
+    dim = len(p.low)
+    unknown_type = next(t for t in range(256) if t not in {q.type for q in spec.primitives})
+    cases = [
+        (p.type, [0.0] * (dim + 1), PrimitiveResult.WRONG_PARAM_COUNT),
+        (p.type, [float('nan')] + [0.0] * (dim - 1), PrimitiveResult.NON_FINITE_PARAM),
+        (p.type, [float('inf')] + [0.0] * (dim - 1), PrimitiveResult.NON_FINITE_PARAM),
+        (p.type, [1.5] + [0.0] * (dim - 1), PrimitiveResult.OUT_OF_RANGE),
+        (unknown_type, [0.0] * dim, PrimitiveResult.UNKNOWN_TYPE),
+    ]
+    for ptype, params, code in cases:
+        result = step(ros, driver, ptype, params)
+        assert result.error_code == code and result.error_message, (ptype, params, result.error_message)
+        assert result.execution_length == 0 and result.reward == 0.0
+    assert step(ros, driver, p.type, [0.0] * dim, session='never-reset-' + SESSION).error_code \
+        == PrimitiveResult.UNKNOWN_SESSION
+    assert ros.call(driver['reset'], ResetEpisode.Request(session=SESSION, task='no_such_task')).error_code \
+        == PrimitiveResult.UNKNOWN_TASK
+    # and the episode is intact: a valid primitive still runs from length 0
+    ok = step(ros, driver, p.type, np.zeros(dim))
+    assert ok.error_code == PrimitiveResult.OK and ok.episode_length == p.execution_length
+
+
+def test_the_cap_ends_the_episode_and_nothing_runs_after_it(ros, driver):
+    spec = reset(ros, driver).spec
+    shortest = min(spec.primitives, key=lambda p: p.execution_length)
+    dim = len(shortest.low)
+    rng = np.random.default_rng(0)
+    length, last = 0, None
+    for _ in range(spec.max_execution_length // shortest.execution_length + 2):
+        last = step(ros, driver, shortest.type, rng.uniform(-0.2, 0.2, dim))
+        if last.error_code != PrimitiveResult.OK or last.terminal or last.truncated:
+            break
+        length = last.episode_length
+    assert last.error_code in (PrimitiveResult.OK, PrimitiveResult.CAP_EXCEEDED)
+    assert last.terminal or last.truncated or last.error_code == PrimitiveResult.CAP_EXCEEDED
+    assert max(length, last.episode_length) <= spec.max_execution_length
+    after = step(ros, driver, shortest.type, np.zeros(dim))
+    assert after.error_code == PrimitiveResult.EPISODE_OVER
+
+
+def test_action_gives_feedback_per_control_step_and_honours_cancel(ros, driver):
+    spec = reset(ros, driver).spec
+    p = max(spec.primitives, key=lambda q: q.execution_length)
+    feedback = []
+    goal = ExecutePrimitive.Goal(session=SESSION)
+    goal.primitive = Primitive(type=p.type, params=[0.0] * len(p.low))
+    _, response = ros.execute(driver['action'], goal, feedback=lambda f: feedback.append(f.feedback.low_level_steps))
+    assert response.result.result.error_code == PrimitiveResult.OK
+    assert response.result.result.execution_length == p.execution_length
+    # feedback is a topic (keep-last): a client may miss some, but what arrives counts up within l
+    assert feedback and feedback == sorted(feedback) and 1 <= feedback[0] and feedback[-1] <= p.execution_length
+
+    reset(ros, driver, seed=2)
+    started = threading.Event()
+    handle = ros.wait(driver['action'].send_goal_async(goal, feedback_callback=lambda _f: started.set()))
+    assert handle.accepted and started.wait(60)
+    ros.wait(handle.cancel_goal_async())
+    result = ros.wait(handle.get_result_async()).result.result
+    assert result.error_code == PrimitiveResult.CANCELED
+
+
+def test_joint_states_and_grip_pose_follow_every_primitive(ros, driver):
+    joints, poses = [], []
+    ros.node.create_subscription(JointState, f'{driver["ns"]}/joint_states', joints.append, 10)
+    ros.node.create_subscription(PoseStamped, f'{driver["ns"]}/grip_pose', poses.append, 10)
+    spec = reset(ros, driver).spec
+    p = spec.primitives[0]
+    import time
+    deadline = time.monotonic() + 10
+    while not (joints and poses) and time.monotonic() < deadline:
+        step(ros, driver, p.type, np.zeros(len(p.low)))
+        time.sleep(0.2)
+    assert joints and poses, 'joint_states and grip_pose are published after primitives'
+    assert list(joints[-1].name) == JOINTS and len(joints[-1].position) == len(JOINTS)
+    assert poses[-1].header.frame_id == 'world'
+    q = poses[-1].pose.orientation
+    assert math.isclose(q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2, 1.0, rel_tol=1e-3)

@@ -136,7 +136,9 @@ class Lift(Task):
         return reward / 2.25
 
     def success(self, data):
-        return self.lifted(data)
+        # held, not just high: a grasp that pinches the cube's edge against the table can make MuJoCo's
+        # contact solver throw it upward, which robosuite's height-only test would count
+        return self.lifted(data) and self.grasped(data, self.cube_geoms)
 
 
 class Stack(Task):

@@ -201,3 +201,12 @@ def test_an_object_thrown_off_the_table_ends_the_episode_without_success():
     result = env.step(prim.GRASP, [0.65, -0.21, -0.93, 0.67])
     assert not env.task.objects_in_scene(env.data)
     assert not result.success and result.truncated and env.done and result.reward < 0.01
+
+
+def test_a_cube_thrown_up_without_a_grasp_is_not_lifted():
+    # found by the evolver: on seed 1019 this single grasp leaves the cube 11 cm up in the air, not held
+    env = PrimitiveEnv(task='lift')
+    env.reset(1019)
+    result = env.step(prim.GRASP, [0.2188, -0.1456, -0.7968, 0.3380])
+    assert env.task.lifted(env.data) and not env.task.grasped(env.data, env.task.cube_geoms)
+    assert not result.success

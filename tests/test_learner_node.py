@@ -84,7 +84,9 @@ def test_learner_publishes_serves_instantiation_and_resumes_exactly(launch, ros,
 def test_learner_waits_for_a_missing_sim_and_starts_when_it_appears(launch, tmp_path):
     run = tmp_path / 'run'
     learner = start_learner(launch, run, '-p', 'total_env_steps:=50')
-    time.sleep(4.0)
+    deadline = time.monotonic() + 60
+    while 'waiting for the sim' not in learner.log() and time.monotonic() < deadline:
+        time.sleep(0.5)
     assert learner.alive() and 'waiting for the sim' in learner.log()
     start_sim(launch)
     assert wait_exit(learner, 120) == 0, learner.log()[-3000:]

@@ -12,9 +12,6 @@ absent or restarts, the node logs it, waits and retries.
 
 from __future__ import annotations
 
-import os
-import signal
-import sys
 import threading
 import time
 from collections import deque
@@ -22,15 +19,13 @@ from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
-import rclpy
 from erlap_learner.ros_env import (EXPERIENCE_QOS, EXPERIENCE_TOPIC, INSTANTIATE_SERVICE, POPULATION_TOPIC,
-                                   RL_SEQUENCES_TOPIC, SimClient, call_service, experience_to_msg, floats)
+                                   RL_SEQUENCES_TOPIC, SimClient, call_service, experience_to_msg, floats,
+                                   run_node)
 from erlap_learner.learner import Experience
 from erlap_msgs.msg import PopulationSummary, PrimitiveResult, PrimitiveSequence, Transition
 from erlap_msgs.srv import InstantiatePrimitive
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 
 from .operators import Gene, Library, OperatorConfig
 from .population import DEVELOPMENT, SUCCESS, EvolverConfig, Individual, Populations
@@ -80,17 +75,8 @@ class EvolverNode(Node):
 
     # -- setup ----------------------------------------------------------------------------------------
     def connect(self) -> None:
-        while not self.stop.is_set():
-            if self.sim.wait_for_sim(2.0):
-                try:
-                    _, info = self.sim.reset(0)
-                    break
-                except ConnectionError as err:
-                    self.get_logger().warn(f'sim not answering ({err}); retrying')
-            else:
-                self.get_logger().info('waiting for the sim (reset_episode, step_primitive)...',
-                                       throttle_duration_sec=10.0)
-        if self.stop.is_set():
+        info = self.sim.connect(self.stop)
+        if info is None:
             return
         self.task = info.task
         library = Library({t: (d, l) for t, d, l in zip(info.space.types, info.space.param_dims,
@@ -245,32 +231,7 @@ class EvolverNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = EvolverNode()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: node.stop.set())
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
-    code = 0
-    try:
-        node.run()
-    except ExternalShutdownException:
-        pass
-    except Exception as err:
-        node.get_logger().fatal(f'evolver failed: {err!r}')
-        code = 1
-    executor.shutdown(timeout_sec=5.0)
-    spinner.join(timeout=10)
-    if spinner.is_alive():
-        # state is saved; a callback that never returns (seen once, after its peers died) must not keep
-        # a stopping node alive
-        node.get_logger().error('executor did not stop; exiting anyway')
-        os._exit(code)
-    node.destroy_node()
-    rclpy.try_shutdown()
-    sys.exit(code)
+    run_node(EvolverNode, args)
 
 
 if __name__ == '__main__':

@@ -14,29 +14,22 @@ Baselines are modes: no evolver running = MAPLE-like; replay_mode per = MAPLE+PE
 from __future__ import annotations
 
 import csv
-import math
-import os
-import signal
-import sys
 import threading
 import time
 from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
-import rclpy
 import torch
 from erlap_msgs.msg import LearnerStats, PrimitiveSequence, Transition
 from erlap_msgs.srv import InstantiatePrimitive
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 
 from . import checkpoint
 from .learner import EpisodeAborted, EpisodeRecord, Experience, Learner, LearnerConfig, RateMeter
 from .replay import SOURCES
 from .ros_env import (EXPERIENCE_QOS, EXPERIENCE_TOPIC, INSTANTIATE_SERVICE, RL_SEQUENCES_TOPIC, STATS_TOPIC,
-                      SimClient, experience_to_msg, floats, msg_to_experience, sequence_to_msg)
+                      SimClient, experience_to_msg, floats, msg_to_experience, run_node, sequence_to_msg)
 from .sac import SACConfig
 
 EXTERNAL_SOURCES = ('p_s', 'p_d')
@@ -124,17 +117,8 @@ class LearnerNode(Node):
 
     def connect(self) -> None:
         """Wait for the sim, read the task spec, build (or resume) the learner."""
-        while not self.stop.is_set():
-            if self.sim.wait_for_sim(2.0):
-                try:
-                    _, info = self.sim.reset(0)
-                    break
-                except ConnectionError as err:
-                    self.get_logger().warn(f'sim not answering ({err}); retrying')
-            else:
-                self.get_logger().info('waiting for the sim (reset_episode, step_primitive)...',
-                                       throttle_duration_sec=10.0)
-        if self.stop.is_set():
+        info = self.sim.connect(self.stop)
+        if info is None:
             return
         learner = Learner(info, self.config, self.sac_config, self.publish_experience, self.publish_episode)
         resumed = ''
@@ -215,35 +199,7 @@ class LearnerNode(Node):
 
 
 def main(args=None):
-    # our own SIGINT/SIGTERM handling: stop after the current episode, checkpoint, exit cleanly
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = LearnerNode()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: node.stop.set())
-    # Single-threaded on purpose: rclpy's MultiThreadedExecutor spins hot on a subscription that receives
-    # its own node's messages (measured: 73 ms instead of 8 ms per sim call, a core burnt).
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
-    code = 0
-    try:
-        node.run()
-    except ExternalShutdownException:
-        pass
-    except Exception as err:        # report, keep the checkpoint written by run()'s finally
-        node.get_logger().fatal(f'learner failed: {err!r}')
-        code = 1
-    executor.shutdown(timeout_sec=5.0)
-    spinner.join(timeout=10)
-    if spinner.is_alive():
-        # state is saved; a callback that never returns (seen once, after its peers died) must not keep
-        # a stopping node alive
-        node.get_logger().error('executor did not stop; exiting anyway')
-        os._exit(code)
-    node.destroy_node()
-    rclpy.try_shutdown()
-    sys.exit(code)
+    run_node(LearnerNode, args)
 
 
 if __name__ == '__main__':

@@ -6,13 +6,20 @@ request, then lets the caller work (``while_waiting``) until the response arrive
 
 from __future__ import annotations
 
+import os
+import signal
+import sys
+import threading
 import time
 
 import numpy as np
+import rclpy
 from erlap_msgs.msg import Primitive, PrimitiveResult, PrimitiveSequence, Transition
 from erlap_msgs.srv import ResetEpisode, StepPrimitive
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 
 from .learner import EnvInfo, EpisodeRecord, Experience, StepOutcome
 from .policies import ActionSpace
@@ -84,6 +91,41 @@ def call_service(client, request, timeout: float, while_waiting=None):
     return future.result()
 
 
+def run_node(node_class, args=None) -> None:
+    """Main of a node whose work loop runs in the main thread (``node.run()``) while a single-threaded
+    executor serves its callbacks in the background. SIGINT/SIGTERM set ``node.stop``; the loop then
+    saves its state and returns.
+
+    Single-threaded on purpose: rclpy's MultiThreadedExecutor spins hot on a subscription that receives
+    its own node's messages (measured: 73 ms instead of 8 ms per sim call, a core burnt)."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    node = node_class()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: node.stop.set())
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    code = 0
+    try:
+        node.run()
+    except ExternalShutdownException:
+        pass
+    except Exception as err:        # noqa: BLE001 - report; run() saved what it had in its finally
+        node.get_logger().fatal(f'{node.get_name()} failed: {err!r}')
+        code = 1
+    executor.shutdown(timeout_sec=5.0)
+    spinner.join(timeout=10)
+    if spinner.is_alive():
+        # state is saved; a callback that never returns (seen once, after its peers died) must not keep
+        # a stopping node alive
+        node.get_logger().error('executor did not stop; exiting anyway')
+        os._exit(code)
+    node.destroy_node()
+    rclpy.try_shutdown()
+    sys.exit(code)
+
+
 class SimClient:
     """A session of a sim node (or any driver serving the same interfaces) as a PrimitiveEnvironment."""
 
@@ -96,6 +138,19 @@ class SimClient:
         self.step_client = node.create_client(StepPrimitive, prefix + 'step_primitive')
         self.info: EnvInfo | None = None
         self.spec = None
+
+    def connect(self, stop: threading.Event) -> EnvInfo | None:
+        """Wait (logging every 10 s) until the sim answers a reset; its task spec, or None if stopped first."""
+        log = self.node.get_logger()
+        while not stop.is_set():
+            if self.wait_for_sim(2.0):
+                try:
+                    return self.reset(0)[1]
+                except ConnectionError as err:
+                    log.warn(f'sim not answering ({err}); retrying')
+            else:
+                log.info('waiting for the sim (reset_episode, step_primitive)...', throttle_duration_sec=10.0)
+        return None
 
     def wait_for_sim(self, timeout: float) -> bool:
         return self.reset_client.wait_for_service(timeout_sec=timeout) and \

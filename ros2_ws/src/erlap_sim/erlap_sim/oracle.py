@@ -66,7 +66,16 @@ def pick_place(env: PrimitiveEnv, obs: np.ndarray) -> Iterator[Action]:
     yield _pose(env, prim.REACH, [target[0], target[1], target[2] + 0.2], 0.0)
 
 
-ORACLES = {'reach': reach, 'lift': lift, 'stack': stack, 'pick_place': pick_place}
+def put_into_drawer(env: PrimitiveEnv, obs: np.ndarray) -> Iterator[Action]:
+    cube, quat = _field(env, obs, 'cube_pos'), _field(env, obs, 'cube_quat')
+    target = _field(env, obs, 'drawer_open_pos')
+    yield _pose(env, prim.GRASP, cube, _box_yaw(quat))
+    yield _pose(env, prim.REACH, cube + [0, 0, 0.15], _box_yaw(quat))
+    yield _pose(env, prim.RELEASE, [target[0], target[1], target[2] + 0.09], 0.0)
+    yield _pose(env, prim.REACH, [target[0], target[1] - 0.05, target[2] + 0.2], 0.0)
+
+
+ORACLES = {'reach': reach, 'lift': lift, 'stack': stack, 'pick_place': pick_place, 'put_into_drawer': put_into_drawer}
 
 
 def run_episode(env: PrimitiveEnv, seed: int, policy: Policy | None = None,

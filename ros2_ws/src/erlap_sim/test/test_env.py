@@ -8,6 +8,11 @@ import pytest
 from erlap_sim import primitives as prim
 from erlap_sim.env import EnvConfig, ErrorCode, PrimitiveEnv, PrimitiveError
 from erlap_sim.oracle import ORACLES, run_episode
+from erlap_sim.tasks import TASKS
+
+
+def reward_mode(task: str) -> str:
+    return 'dense' if TASKS[task].dense else 'sparse'
 
 
 @pytest.fixture(scope='module')
@@ -17,14 +22,14 @@ def lift_env():
 
 @pytest.mark.parametrize('task', sorted(ORACLES))
 def test_oracle_solves_task_in_at_least_90_percent_of_50_seeds(task):
-    env = PrimitiveEnv(task=task)
+    env = PrimitiveEnv(task=task, reward_mode=reward_mode(task))
     successes = sum(run_episode(env, seed)[0] for seed in range(50))
     assert successes >= 45, f'{task}: oracle succeeded in {successes}/50 seeds'
 
 
 @pytest.mark.parametrize('task', sorted(ORACLES))
 def test_random_primitives_rarely_succeed(task):
-    env = PrimitiveEnv(task=task)
+    env = PrimitiveEnv(task=task, reward_mode=reward_mode(task))
     rng = np.random.default_rng(123)
     types = sorted(env.library)
     successes = 0
@@ -210,3 +215,12 @@ def test_a_cube_thrown_up_without_a_grasp_is_not_lifted():
     result = env.step(prim.GRASP, [0.2188, -0.1456, -0.7968, 0.3380])
     assert env.task.lifted(env.data) and not env.task.grasped(env.data, env.task.cube_geoms)
     assert not result.success
+
+
+def test_the_drawer_slides_and_its_opening_is_randomized():
+    env = PrimitiveEnv(task='put_into_drawer', reward_mode='sparse')
+    openings = {round(env.task.opening(env.data), 5) for seed in range(5) if env.reset(seed) is not None}
+    assert len(openings) == 5 and all(0.09 < o < 0.14 for o in openings)
+    with pytest.raises(PrimitiveError) as err:
+        PrimitiveEnv(task='put_into_drawer', reward_mode='dense')
+    assert err.value.code == ErrorCode.BAD_REQUEST

@@ -66,6 +66,42 @@ def pick_place(env: PrimitiveEnv, obs: np.ndarray) -> Iterator[Action]:
     yield _pose(env, prim.REACH, [target[0], target[1], target[2] + 0.2], 0.0)
 
 
+def nut_assembly(env: PrimitiveEnv, obs: np.ndarray) -> Iterator[Action]:
+    handle, quat, peg = _field(env, obs, 'nut_handle_pos'), _field(env, obs, 'nut_quat'), _field(env, obs, 'peg_pos')
+    w, x, y, z = quat
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))     # the handle's direction
+    offset = env.task.handle_offset * np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    # fingers close across the handle: the gripper's finger axis (y at yaw 0) along the nut's y axis
+    yield _pose(env, prim.GRASP, handle, yaw)
+    yield _pose(env, prim.REACH, handle + [0, 0, 0.14], yaw)
+    above = np.array([peg[0], peg[1], peg[2] + 0.03]) + offset
+    yield _pose(env, prim.REACH, above, yaw)
+    # down the peg until the ring is 1.5 cm above the table, then let go
+    yield _pose(env, prim.RELEASE, [above[0], above[1], 0.8 + 0.015], yaw)
+
+
+def peg_insert(env: PrimitiveEnv, obs: np.ndarray) -> Iterator[Action]:
+    peg, hole = _field(env, obs, 'peg_pos'), _field(env, obs, 'hole_pos')
+    grip_above_center = 0.03                  # grasp the upper part of the 10 cm peg
+    yield _pose(env, prim.GRASP, peg + [0, 0, grip_above_center], 0.0)
+    yield _pose(env, prim.REACH, peg + [0, 0, 0.15], 0.0)
+    yield _pose(env, prim.REACH, [hole[0], hole[1], hole[2] + 0.05 + 0.05 + grip_above_center + 0.02], 0.0)
+    # down until the peg's bottom is 3 cm inside the hole, then let go
+    yield _pose(env, prim.RELEASE, [hole[0], hole[1], hole[2] - 0.03 + 0.05 + grip_above_center], 0.0)
+
+
+def cleanup(env: PrimitiveEnv, obs: np.ndarray) -> Iterator[Action]:
+    target = _field(env, obs, 'bin_pos')
+    for k, body in enumerate(('cube_a', 'cube_b')):
+        obs = env.observation            # the second cube may have been nudged by the first trip
+        cube, quat = _field(env, obs, f'{body}_pos'), _field(env, obs, f'{body}_quat')
+        yield _pose(env, prim.GRASP, cube, _box_yaw(quat))
+        yield _pose(env, prim.REACH, cube + [0, 0, 0.12], _box_yaw(quat))
+        spot = [target[0] + (0.04 if k == 0 else -0.04), target[1], target[2] + 0.06]
+        yield _pose(env, prim.RELEASE, spot, 0.0)
+        yield _pose(env, prim.REACH, [spot[0], spot[1], target[2] + 0.2], 0.0)
+
+
 def put_into_drawer(env: PrimitiveEnv, obs: np.ndarray) -> Iterator[Action]:
     cube, quat = _field(env, obs, 'cube_pos'), _field(env, obs, 'cube_quat')
     target = _field(env, obs, 'drawer_open_pos')
@@ -75,7 +111,7 @@ def put_into_drawer(env: PrimitiveEnv, obs: np.ndarray) -> Iterator[Action]:
     yield _pose(env, prim.REACH, [target[0], target[1] - 0.05, target[2] + 0.2], 0.0)
 
 
-ORACLES = {'reach': reach, 'lift': lift, 'stack': stack, 'pick_place': pick_place, 'put_into_drawer': put_into_drawer}
+ORACLES = {'reach': reach, 'lift': lift, 'stack': stack, 'pick_place': pick_place, 'nut_assembly': nut_assembly, 'peg_insert': peg_insert, 'cleanup': cleanup, 'put_into_drawer': put_into_drawer}
 
 
 def run_episode(env: PrimitiveEnv, seed: int, policy: Policy | None = None,

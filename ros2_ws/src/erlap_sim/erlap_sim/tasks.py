@@ -300,4 +300,161 @@ class PutIntoDrawer(Task):
         return np.array([c[0], (front + back) / 2, TABLE_Z, self.opening(data)])
 
 
-TASKS: dict[str, type[Task]] = {t.name: t for t in (Reach, Lift, Stack, PickPlace, PutIntoDrawer)}
+class Cleanup(Task):
+    """Clear the table: put both cubes into the bin. Dense reward: 0.5 per cube in the bin, plus the
+    pick-and-place stages (reach, grasp, carry) of the next cube, scaled into the remaining half."""
+    name, scene, objects = 'cleanup', 'cleanup.xml', ('cube_a', 'cube_b')
+    workspace = Workspace(low=(-0.15, -0.25, 0.8), high=(0.15, 0.25, 1.05))
+    bin_center = np.array([0.0, 0.15])
+    bin_inner_half = np.array([0.08, 0.07])
+    wall_top = TABLE_Z + 0.05
+    half = 0.02
+
+    def __init__(self, model):
+        super().__init__(model)
+        self.geoms = {b: self.geoms_of(b) for b in self.objects}
+
+    def reset(self, model, data, rng):
+        # two spots at least 7 cm apart on the left half of the table
+        while True:
+            a, b = rng.uniform((-0.08, -0.18), (0.08, -0.05), size=(2, 2))
+            if np.linalg.norm(a - b) > 0.07:
+                break
+        self.place(data, 'cube_a', (*a, TABLE_Z + self.half), rng.uniform(-math.pi, math.pi))
+        self.place(data, 'cube_b', (*b, TABLE_Z + self.half), rng.uniform(-math.pi, math.pi))
+
+    def in_bin(self, data, body) -> bool:
+        p = self.pos(data, body)
+        return bool(np.all(np.abs(p[:2] - self.bin_center) < self.bin_inner_half) and p[2] < self.wall_top
+                    and not self.grasped(data, self.geoms[body]))
+
+    def dense_reward(self, data):
+        if self.success(data):
+            return 1.0
+        done = [b for b in self.objects if self.in_bin(data, b)]
+        todo = [b for b in self.objects if b not in done]
+        grip = self.grip(data)
+        stage = 0.0
+        for body in todo:       # the best stage reached on any cube still to clear
+            p = self.pos(data, body)
+            grasped = self.grasped(data, self.geoms[body])
+            r = 0.2 * _tanh_reach(np.linalg.norm(grip - p))
+            if grasped:
+                r = 0.5
+                if p[2] - self.half > TABLE_Z + 0.03:
+                    r = 0.6 + 0.4 * _tanh_reach(np.linalg.norm(p[:2] - self.bin_center))
+            stage = max(stage, r)
+        return 0.5 * len(done) + 0.5 * stage
+
+    def success(self, data):
+        return all(self.in_bin(data, b) for b in self.objects)
+
+    extra_layout = (('bin_pos', 3, 'm'),)
+
+    def extra_observation(self, data):
+        return np.array([*self.bin_center, TABLE_Z])
+
+
+class PegInsert(Task):
+    """Insert a round peg (r 1.3 cm, 10 cm long) at least 2 cm deep into the 4 x 4 cm hole of a block."""
+    name, scene, objects = 'peg_insert', 'peg_insert.xml', ('peg',)
+    workspace = Workspace(low=(-0.15, -0.2, 0.8), high=(0.15, 0.2, 1.05))
+    hole = np.array([0.0, 0.12])
+    hole_half = 0.02
+    block_top = TABLE_Z + 0.05
+    peg_half = 0.05
+    depth = 0.02
+
+    def __init__(self, model):
+        super().__init__(model)
+        self.peg_geoms = self.geoms_of('peg')
+
+    def reset(self, model, data, rng):
+        self.place(data, 'peg', (rng.uniform(-0.08, 0.08), rng.uniform(-0.15, -0.06), TABLE_Z + self.peg_half), 0.0)
+
+    def peg_bottom(self, data) -> np.ndarray:
+        """Centre of the peg's lower face (the peg may tilt)."""
+        axis = data.xmat[self.body['peg']].reshape(3, 3)[:, 2]
+        low = self.pos(data, 'peg') - self.peg_half * axis
+        high = self.pos(data, 'peg') + self.peg_half * axis
+        return low if low[2] < high[2] else high
+
+    def inserted(self, data) -> bool:
+        b = self.peg_bottom(data)
+        return bool(np.all(np.abs(b[:2] - self.hole) < self.hole_half) and b[2] < self.block_top - self.depth)
+
+    def dense_reward(self, data):
+        # stages: reach 0.2, grasp 0.4, lifted and carried toward the hole 0.4-0.7, partly inserted 0.8
+        if self.success(data):
+            return 1.0
+        p = self.pos(data, 'peg')
+        grasped = self.grasped(data, self.peg_geoms)
+        r = 0.2 * _tanh_reach(np.linalg.norm(self.grip(data) - p))
+        if grasped:
+            r = 0.4
+            bottom = self.peg_bottom(data)
+            if bottom[2] > TABLE_Z + 0.01:
+                r = 0.4 + 0.3 * _tanh_reach(np.linalg.norm(bottom[:2] - self.hole))
+            if np.all(np.abs(bottom[:2] - self.hole) < self.hole_half) and bottom[2] < self.block_top:
+                r = 0.8
+        return r
+
+    def success(self, data):
+        return self.inserted(data)
+
+    extra_layout = (('hole_pos', 3, 'm'),)
+
+    def extra_observation(self, data):
+        return np.array([*self.hole, self.block_top])
+
+
+class NutAssembly(Task):
+    """Fit a square nut (4 x 4 cm hole) over a round peg (r 1.2 cm, 10 cm high) fixed to the table,
+    holding it by its handle; success when the nut rests low around the peg."""
+    name, scene, objects = 'nut_assembly', 'nut_assembly.xml', ('nut',)
+    workspace = Workspace(low=(-0.2, -0.2, 0.8), high=(0.2, 0.2, 1.05))
+    peg = np.array([0.0, 0.12])
+    peg_top = TABLE_Z + 0.1
+    handle_offset = 0.066       # handle centre from the ring centre, along the nut's x axis
+    nut_half = 0.008
+
+    def __init__(self, model):
+        super().__init__(model)
+        self.nut_geoms = self.geoms_of('nut')
+
+    def reset(self, model, data, rng):
+        self.place(data, 'nut', (rng.uniform(-0.1, 0.02), rng.uniform(-0.15, -0.06), TABLE_Z + self.nut_half),
+                   rng.uniform(-math.pi / 4, math.pi / 4))
+
+    def around_peg(self, data) -> bool:
+        p = self.pos(data, 'nut')
+        return bool(np.linalg.norm(p[:2] - self.peg) < 0.02 and p[2] < TABLE_Z + 0.03)
+
+    def handle(self, data) -> np.ndarray:
+        return data.xpos[self.body['nut']] + self.handle_offset * data.xmat[self.body['nut']].reshape(3, 3)[:, 0]
+
+    def dense_reward(self, data):
+        # stages: reach the handle 0.2, grasp 0.4, lifted toward the peg 0.4-0.7, over the peg 0.8
+        if self.success(data):
+            return 1.0
+        p = self.pos(data, 'nut')
+        grasped = self.grasped(data, self.nut_geoms)
+        r = 0.2 * _tanh_reach(np.linalg.norm(self.grip(data) - self.handle(data)))
+        if grasped:
+            r = 0.4
+            if p[2] > TABLE_Z + 0.02:
+                r = 0.4 + 0.3 * _tanh_reach(np.linalg.norm(p[:2] - self.peg))
+            if np.linalg.norm(p[:2] - self.peg) < 0.02 and p[2] < self.peg_top:
+                r = 0.8
+        return r
+
+    def success(self, data):
+        return self.around_peg(data) and not self.grasped(data, self.nut_geoms)
+
+    extra_layout = (('peg_pos', 3, 'm'), ('nut_handle_pos', 3, 'm'))
+
+    def extra_observation(self, data):
+        return np.array([*self.peg, self.peg_top, *self.handle(data)])
+
+
+TASKS: dict[str, type[Task]] = {t.name: t for t in (Reach, Lift, Stack, PickPlace, NutAssembly, PegInsert, Cleanup, PutIntoDrawer)}

@@ -34,8 +34,10 @@ SUBSTEPS_PER_REACH = 20 * 25
 
 
 def reaches(n: int, seed: int = 0) -> list[np.ndarray]:
+    """Random reaches in the upper 65 % of the workspace height: above the objects, so no episode
+    ends early by knocking one off the table and every path executes the same primitives."""
     rng = np.random.default_rng(seed)
-    return [rng.uniform(-1, 1, 4) for _ in range(n)]
+    return [rng.uniform((-1, -1, 0.3, -1), (1, 1, 1, 1)) for _ in range(n)]
 
 
 def primitives_per_second(reset, step, params: list[np.ndarray], per_episode: int = 7) -> float:

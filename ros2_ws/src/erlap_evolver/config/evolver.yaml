@@ -12,7 +12,7 @@
     save_every: 10                    # executions between saves
     summary_period: 5.0               # s between /erlap/population summaries
     deterministic_instantiation: false
-    sim_timeout: 30.0
+    sim_timeout: 10.0
     seed: 0
     success_size: 10                  # |P_s|
     development_size: 40              # |P_d|

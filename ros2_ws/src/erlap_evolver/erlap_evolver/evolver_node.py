@@ -47,7 +47,7 @@ class EvolverNode(Node):
         self.declare_parameter('save_every', 10)          # executions between saves of the populations
         self.declare_parameter('summary_period', 5.0)     # s between population summaries
         self.declare_parameter('deterministic_instantiation', False)   # mean instead of sampled params
-        self.declare_parameter('sim_timeout', 30.0)
+        self.declare_parameter('sim_timeout', 10.0)
         for f in fields(EvolverConfig):
             if f.name != 'operators':
                 self.declare_parameter(f.name, f.default)

@@ -12,7 +12,7 @@
     checkpoint_buffer: true    # include replay buffer D in checkpoints (exact resume)
     progress_period: 5.0       # s between progress lines and /erlap/learner_stats
     torch_threads: 1           # leave the other core to the sim
-    sim_timeout: 30.0          # s without an answer before the sim counts as gone
+    sim_timeout: 10.0          # s without an answer before the sim counts as gone
     seed: 0
     total_env_steps: 0         # RL primitives to run; 0 = until stopped
     warmup_steps: 500          # uniformly random primitives first

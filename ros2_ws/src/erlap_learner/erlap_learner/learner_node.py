@@ -49,7 +49,7 @@ class LearnerNode(Node):
         self.declare_parameter('checkpoint_buffer', True)      # include D in checkpoints (exact resume)
         self.declare_parameter('progress_period', 5.0)         # s between progress lines and stats
         self.declare_parameter('torch_threads', 1)             # the sim needs the other core
-        self.declare_parameter('sim_timeout', 30.0)            # s without an answer before the sim counts as gone
+        self.declare_parameter('sim_timeout', 10.0)            # s without an answer before the sim counts as gone
         for f in fields(LearnerConfig):
             self.declare_parameter(f.name, f.default)
         for f in fields(SACConfig):

@@ -1,0 +1,132 @@
+"""scripts/compare: ERLAP against its baselines at equal total environment steps, N seeds each.
+
+Variants (all the same learner, see README): ERLAP (evolver on), MAPLE-like (evolution off), MAPLE+PER
+(evolution off, half successful / half failed batches), SAC (flat, the atomic library). ERLAP's learner
+gets half of the steps and the evolver the other half (its ``steps_per_rl_step`` is 1), as in the paper.
+Every run is a ``scripts/train`` run directory; the comparison reads their evaluation.json and the
+audits of their bags, and writes comparison.md (a table like the paper's Tables 1-2), curves.png
+(return over total env steps, like Figs. 4/6) and proportion.png (Eq. 8 over steps, like Fig. 7).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+VARIANTS = {  # name -> (scripts/train options, share of the total steps the learner runs)
+    'ERLAP': ([], 0.5),
+    'MAPLE': (['--no-evolver'], 1.0),
+    'MAPLE+PER': (['--no-evolver', '--replay-mode', 'per'], 1.0),
+    'SAC': (['--no-evolver', '--library', 'atomic'], 1.0),
+}
+
+
+def read_csv(path: Path) -> list[dict]:
+    if not path.is_file():
+        return []
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--task', default='lift')
+    parser.add_argument('--reward-mode', default='dense')
+    parser.add_argument('--steps', type=int, default=40000, help='total env steps per run (default 40000)')
+    parser.add_argument('--seeds', type=int, default=3)
+    parser.add_argument('--variants', default=','.join(VARIANTS))
+    parser.add_argument('--max-length', type=int, default=150)
+    parser.add_argument('--eval-episodes', type=int, default=100)
+    parser.add_argument('--out', help='default: runs/compare-<task>-<reward mode>')
+    args = parser.parse_args(argv)
+    names = args.variants.split(',')
+    unknown = [n for n in names if n not in VARIANTS]
+    if unknown:
+        parser.error(f'unknown variants {unknown}; choose from {list(VARIANTS)}')
+    out = Path(args.out or ROOT / 'runs' / f'compare-{args.task}-{args.reward_mode}')
+    out.mkdir(parents=True, exist_ok=True)
+    results: dict[str, list[dict]] = {n: [] for n in names}
+    for seed in range(args.seeds):
+        for name in names:
+            options, share = VARIANTS[name]
+            run = out / f'{name}-seed{seed}'
+            if not (run / 'evaluation.json').is_file():
+                print(f'== {name}, seed {seed}: {int(args.steps * share)} learner steps', flush=True)
+                code = subprocess.call([sys.executable, str(ROOT / 'scripts/lib/train.py'), '--task', args.task,
+                                        '--reward-mode', args.reward_mode, '--steps', str(int(args.steps * share)),
+                                        '--seed', str(seed), '--max-length', str(args.max_length),
+                                        '--eval-episodes', str(args.eval_episodes), '--run-dir', str(run),
+                                        *options])
+                if code != 0:
+                    print(f'{name} seed {seed} failed (exit {code}); see {run}/logs', file=sys.stderr)
+                    continue
+            results[name].append({'run': run, **json.loads((run / 'evaluation.json').read_text())})
+    report(results, out, args)
+    return 0
+
+
+def report(results: dict[str, list[dict]], out: Path, args) -> None:
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    lines = [f'# {args.task} ({args.reward_mode}): {args.steps} total env steps per run, '
+             f'{args.eval_episodes} evaluation episodes', '',
+             '| algorithm | success % (mean ± std) | seeds | return (mean) |', '|---|---|---|---|']
+    for name, runs in results.items():
+        if runs:
+            s = np.array([100 * r['success_rate'] for r in runs])
+            ret = np.mean([r['return_mean'] for r in runs])
+            lines.append(f'| {name} | {s.mean():.1f} ± {s.std():.1f} | {len(runs)} | {ret:.3f} |')
+    (out / 'comparison.md').write_text('\n'.join(lines) + '\n')
+    print('\n'.join(lines))
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    fig2, ax2 = plt.subplots(figsize=(7, 4))
+    for (name, runs), color in zip(results.items(), ('tab:red', 'tab:blue', 'tab:green', 'tab:gray')):
+        curves, props = [], []
+        for r in runs:
+            rows = read_csv(Path(r['run']) / 'bag/audit/fitness.csv')
+            if rows:
+                curves.append((np.array([int(x['transitions']) for x in rows]),
+                               np.array([float(x['fitness']) for x in rows])))
+            rows = read_csv(Path(r['run']) / 'bag/audit/proportion.csv')
+            if rows:
+                props.append((np.array([int(x['transitions']) for x in rows]),
+                              np.array([float(x['proportion']) for x in rows])))
+        if curves:
+            grid = np.linspace(0, args.steps, 50)
+            ys = []
+            for x, y in curves:
+                w = max(1, min(50, len(y) // 5))
+                smooth = np.convolve(y, np.ones(w) / w, 'same')
+                ys.append(np.interp(grid, x, smooth, left=np.nan, right=np.nan))
+            mean, std = np.nanmean(ys, 0), np.nanstd(ys, 0)
+            ax.plot(grid, mean, color=color, label=name)
+            ax.fill_between(grid, mean - std, mean + std, color=color, alpha=0.2)
+        for k, (x, y) in enumerate(props):
+            ax2.plot(x, y, color=color, alpha=0.8, label=name if k == 0 else None)
+    ax.set_xlabel('total environment steps (primitives, all sources)')
+    ax.set_ylabel('RL episode return')
+    ax.set_title(f'{args.task} ({args.reward_mode}): mean ± std over seeds')
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / 'curves.png', dpi=110)
+    ax2.set_xlabel('transitions in the replay buffer')
+    ax2.set_ylabel('successful / failed experience (Eq. 8)')
+    ax2.set_title('experience distribution of the replay buffer')
+    ax2.legend()
+    fig2.tight_layout()
+    fig2.savefig(out / 'proportion.png', dpi=110)
+    plt.close('all')
+    print(f'-> {out}/comparison.md, curves.png, proportion.png')
+
+
+if __name__ == '__main__':
+    sys.exit(main())

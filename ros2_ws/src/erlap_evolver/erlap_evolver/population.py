@@ -35,6 +35,10 @@ class Individual:
     samples: int = 0            # n_i: executions since it entered its population
     success: bool = False       # the last execution reached the goal
 
+    def key(self) -> tuple:
+        """Identity of what gets executed: the placement seed and every primitive."""
+        return (self.seed, tuple((g.ptype, g.reinstantiate, g.params.tobytes()) for g in self.genes))
+
     @property
     def needs_instantiation(self) -> bool:
         return any(g.reinstantiate for g in self.genes)
@@ -130,7 +134,10 @@ class Populations:
             return []
         ops, children = self.config.operators, []
         ranked = sorted(self.success, key=lambda i: i.fitness, reverse=True)
-        while len(children) < self.config.offspring:
+        known = {i.key() for i in self.success + self.development}
+        attempts = 0
+        while len(children) < self.config.offspring and attempts < 4 * self.config.offspring:
+            attempts += 1
             if len(ranked) >= 2 and self.rng.random() < ops.crossover_prob:
                 a, b = ranked[0], ranked[1]
                 for genes in crossover(a.genes, b.genes, self.library, ops, self.rng):
@@ -141,7 +148,14 @@ class Populations:
                 genes, kind = mutate(parent.genes, self.library, ops, self.rng)
                 children.append(Individual(self.new_id('pd'), genes, parent.fitness, f'mutation_{kind}',
                                            parent.seed))
-        children = children[:self.config.offspring]
+        # copies of existing members are dropped: crossover of two equal parents (P_s converging on one
+        # sequence) would otherwise fill P_d with clones that teach nothing new
+        unique = []
+        for child in children:
+            if child.key() not in known:
+                known.add(child.key())
+                unique.append(child)
+        children = unique[:self.config.offspring]
         for child in children:
             self._enter_development(child)
         self.generations += 1

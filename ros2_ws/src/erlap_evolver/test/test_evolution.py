@@ -198,3 +198,17 @@ def test_populations_persist_and_reload(tmp_path):
     q.load(tmp_path / 'pop.json')
     assert q.to_json() == p.to_json()
     assert [g.ptype for g in q.evolve()[0].genes] == [g.ptype for g in p.evolve()[0].genes]
+
+
+def test_evolve_adds_no_copies_of_existing_members():
+    p = Populations(LIBRARY, EvolverConfig(success_size=3, development_size=40, offspring=8, seed=1,
+                                           operators=OperatorConfig(crossover_prob=1.0)))
+    genes = random_genes(np.random.default_rng(0), 1)
+    for k in range(2):          # two identical one-primitive parents: every crossover child is a copy
+        p.offer_rl(Individual(f'rl{k}', [Gene(g.ptype, g.params.copy()) for g in genes], 1.0, 'rl', 5))
+    assert p.evolve() == []
+    p.offer_rl(Individual('other', random_genes(np.random.default_rng(9), 5), 2.0, 'rl', 5))
+    for _ in range(10):
+        p.evolve()
+    keys = [i.key() for i in p.development + p.success]
+    assert len(keys) == len(set(keys)) and len(p.development) > 0

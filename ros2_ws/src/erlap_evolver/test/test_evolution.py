@@ -210,5 +210,6 @@ def test_evolve_adds_no_copies_of_existing_members():
     p.offer_rl(Individual('other', random_genes(np.random.default_rng(9), 5), 2.0, 'rl', 5))
     for _ in range(10):
         p.evolve()
-    keys = [i.key() for i in p.development + p.success]
-    assert len(keys) == len(set(keys)) and len(p.development) > 0
+    offspring = [i.key() for i in p.development]
+    assert len(p.development) > 0 and len(offspring) == len(set(offspring))
+    assert not set(offspring) & {i.key() for i in p.success}

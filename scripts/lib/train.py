@@ -90,6 +90,8 @@ def main(argv=None) -> int:
     parser.add_argument('--no-evolver', action='store_true', help='evolution off: the MAPLE-like baseline')
     parser.add_argument('--replay-mode', default='uniform', help='uniform | per (MAPLE+PER)')
     parser.add_argument('--library', default='primitives', help='primitives | atomic (flat SAC)')
+    parser.add_argument('--sims', type=int, choices=(1, 2), default=2,
+                        help='sim nodes: 2 = one for the learner, one for the evolver (default)')
     parser.add_argument('--eval-episodes', type=int, default=100)
     parser.add_argument('--run-dir', help='default: runs/<task>-<reward mode>-<time>')
     parser.add_argument('--resume', action='store_true', help='continue the run in --run-dir')
@@ -100,21 +102,27 @@ def main(argv=None) -> int:
     logs.mkdir(parents=True, exist_ok=True)
     (run / 'config.json').write_text(json.dumps(vars(args), indent=2) + '\n')
     common = ['-p', f'task:={args.task}', '-p', f'reward_mode:={args.reward_mode}', '-p', f'library:={args.library}']
-    sim = start('sim', 'erlap_sim', 'sim_node', ['--params-file', str(CONFIG / 'erlap_sim/config/sim.yaml'), *common,
-                                                 '-p', f'max_execution_length:={args.max_length}'], logs)
+    # the evolver gets a sim node of its own by default: one node serves its sessions one call at a time,
+    # and a second one doubled the experience rate here (scripts/bench_scaleout)
+    n_sims = 1 if args.no_evolver else args.sims
+    sims = [start(f'sim{k}', 'erlap_sim', 'sim_node', ['--params-file', str(CONFIG / 'erlap_sim/config/sim.yaml'),
+                                                       *common, '-p', f'max_execution_length:={args.max_length}',
+                                                       '-r', f'__ns:=/sim{k}'], logs)
+            for k in range(1, n_sims + 1)]
     learner = start('learner', 'erlap_learner', 'learner_node',
                     ['--params-file', str(CONFIG / 'erlap_learner/config/learner.yaml'), *common,
-                     '-p', f'run_dir:={run}', '-p', f'total_env_steps:={args.steps}', '-p', f'seed:={args.seed}',
-                     '-p', f'replay_mode:={args.replay_mode}', '-p', f'resume:={str(args.resume).lower()}'], logs)
+                     '-p', 'sim_namespace:=/sim1', '-p', f'run_dir:={run}', '-p', f'total_env_steps:={args.steps}',
+                     '-p', f'seed:={args.seed}', '-p', f'replay_mode:={args.replay_mode}',
+                     '-p', f'resume:={str(args.resume).lower()}'], logs)
     recorder = start('recorder', 'erlap_learner', 'recorder', ['-p', f'bag_path:={run / "bag"}'], logs)
-    nodes = [learner, sim, recorder]
+    nodes = [learner, *sims, recorder]
     if not args.no_evolver:
         nodes.insert(1, start('evolver', 'erlap_evolver', 'evolver_node',
                               ['--params-file', str(CONFIG / 'erlap_evolver/config/evolver.yaml'), *common,
-                               '-p', f'state_path:={run / "populations.json"}', '-p', f'seed:={args.seed}'], logs))
-    print(f'run directory {run}\nnodes: sim, learner{"" if args.no_evolver else ", evolver"}, recorder '
-          f'(logs in {logs})',
-          flush=True)
+                               '-p', f'sim_namespace:=/sim{n_sims}', '-p', f'state_path:={run / "populations.json"}',
+                               '-p', f'seed:={args.seed}'], logs))
+    print(f'run directory {run}\nnodes: {n_sims} sim, learner{"" if args.no_evolver else ", evolver"}, recorder '
+          f'(logs in {logs})', flush=True)
     t0, offset, interrupted = time.monotonic(), 0, False
     signal.signal(signal.SIGTERM, signal.default_int_handler)    # SIGTERM stops as cleanly as Ctrl-C
     try:

@@ -134,13 +134,25 @@ def test_action_gives_feedback_per_control_step_and_honours_cancel(ros, driver):
     # feedback is a topic (keep-last): a client may miss some, but what arrives counts up within l
     assert feedback and feedback == sorted(feedback) and 1 <= feedback[0] and feedback[-1] <= p.execution_length
 
-    reset(ros, driver, seed=2)
-    started = threading.Event()
-    handle = ros.wait(driver['action'].send_goal_async(goal, feedback_callback=lambda _f: started.set()))
-    assert handle.accepted and started.wait(60)
-    ros.wait(handle.cancel_goal_async())
-    result = ros.wait(handle.get_result_async()).result.result
-    assert result.error_code == PrimitiveResult.CANCELED
+    # cancel at the first feedback of a long reach; a fast driver may finish before the cancel lands,
+    # so try a few times: a cancel that lands must end the goal CANCELED and the episode with it
+    far = Primitive(type=p.type, params=[1.0] * len(p.low))
+    outcomes = []
+    for attempt in range(5):
+        reset(ros, driver, seed=2 + attempt)
+        started = threading.Event()
+        goal = ExecutePrimitive.Goal(session=SESSION, primitive=far)
+        handle = ros.on_executor(lambda: driver['action'].send_goal_async(
+            goal, feedback_callback=lambda _f: started.set()))
+        assert handle.accepted and started.wait(60)
+        ros.on_executor(handle.cancel_goal_async)
+        result = ros.on_executor(handle.get_result_async).result.result
+        outcomes.append(result.error_code)
+        assert result.error_code in (PrimitiveResult.CANCELED, PrimitiveResult.OK), result.error_message
+        if result.error_code == PrimitiveResult.CANCELED:
+            assert step(ros, driver, p.type, np.zeros(len(p.low))).error_code == PrimitiveResult.EPISODE_OVER
+            break
+    assert PrimitiveResult.CANCELED in outcomes, f'no cancel landed mid-motion in 5 tries: {outcomes}'
 
 
 def test_joint_states_and_grip_pose_follow_every_primitive(ros, driver):

@@ -42,6 +42,9 @@ def publishers(ros):
             '/erlap/rl_sequences': ros.node.create_publisher(PrimitiveSequence, '/erlap/rl_sequences', EXPERIENCE_QOS),
             '/erlap/population': ros.node.create_publisher(PopulationSummary, '/erlap/population', 10)}
     wait_for(lambda: all(p.get_subscription_count() > 0 for p in pubs.values()), what='the recorder to subscribe')
+    # the publisher sees the match before the recorder's reader has finished it; samples sent in between
+    # never reach a volatile reader (seen in CI: 981 of 3,000 arrived), so give discovery a moment
+    time.sleep(2.0)
     return pubs
 
 

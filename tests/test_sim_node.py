@@ -65,10 +65,10 @@ def test_reset_and_execute_round_trip_across_processes(sim, ros):
 def test_cancel_stops_a_primitive_mid_execution(sim, ros):
     node, reset, step, action = sim
     ros.call(reset, reset_request(session='c'))
-    handle = ros.wait(action.send_goal_async(ExecutePrimitive.Goal(
+    handle = ros.on_executor(lambda: action.send_goal_async(ExecutePrimitive.Goal(
         session='c', primitive=Primitive(type=Primitive.REACH, params=[1.0, 1.0, 1.0, 1.0]))))
-    ros.wait(handle.cancel_goal_async())
-    result = ros.wait(handle.get_result_async()).result.result
+    ros.on_executor(handle.cancel_goal_async)
+    result = ros.on_executor(handle.get_result_async).result.result
     # a 20-step reach takes ~0.3 s here, so the cancel usually lands mid-way; either way nothing is lost
     assert result.error_code in (PrimitiveResult.CANCELED, PrimitiveResult.OK)
     if result.error_code == PrimitiveResult.CANCELED:
@@ -118,7 +118,7 @@ def test_fuzz_1000_malformed_goals_get_error_codes_and_the_node_keeps_serving(si
             session, ptype, params = '', 9, [float('nan')] * int(rng.integers(0, 7))
             want = PrimitiveResult.UNKNOWN_SESSION     # no 'default' session was ever reset
         goal = ExecutePrimitive.Goal(session=session, primitive=Primitive(type=ptype, params=params))
-        check(ros, action.send_goal_async(goal), want)
+        check(ros, lambda: action.send_goal_async(goal), want)
     assert node.alive()
     # still serving real work in the fuzzed session: nothing moved, the episode is intact
     ok = ros.call(step, StepPrimitive.Request(session='fuzz', primitive=Primitive(type=Primitive.OPEN,
@@ -126,10 +126,10 @@ def test_fuzz_1000_malformed_goals_get_error_codes_and_the_node_keeps_serving(si
     assert ok.error_code == PrimitiveResult.OK and ok.episode_length == 1
 
 
-def check(ros, future, want):
-    handle = ros.wait(future)
+def check(ros, send_goal, want):
+    handle = ros.on_executor(send_goal)
     assert handle.accepted
-    result = ros.wait(handle.get_result_async()).result.result
+    result = ros.on_executor(handle.get_result_async).result.result
     assert result.error_code == want, (result.error_code, want, result.error_message)
     assert result.error_message
 

@@ -45,15 +45,22 @@ class RosClient:
             time.sleep(2e-4)
         return future.result()
 
+    def on_executor(self, start_request, timeout: float = 30.0):
+        """Start an rclpy request on the executor thread (``start_request()`` returns its future) and wait
+        for the answer. rclpy's ActionClient registers a request only after sending it, so an answer the
+        executor thread takes in between is dropped ("Ignoring unexpected goal response"): action calls
+        must start on that thread."""
+        return self.wait(self.wait(self.executor.create_task(start_request), timeout), timeout)
+
     def call(self, client, request, timeout: float = 30.0):
         return self.wait(client.call_async(request), timeout)
 
     def execute(self, action_client, goal, timeout: float = 60.0, feedback=None):
         """Send a goal, wait for acceptance and the result; returns (goal_handle, result_response)."""
-        handle = self.wait(action_client.send_goal_async(goal, feedback_callback=feedback), timeout)
+        handle = self.on_executor(lambda: action_client.send_goal_async(goal, feedback_callback=feedback), timeout)
         if not handle.accepted:
             raise RuntimeError('goal rejected')
-        return handle, self.wait(handle.get_result_async(), timeout)
+        return handle, self.on_executor(handle.get_result_async, timeout)
 
     def close(self):
         self.executor.shutdown()

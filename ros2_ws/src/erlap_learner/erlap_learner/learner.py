@@ -246,19 +246,20 @@ class Learner:
         self.on_episode(record)
         return record
 
-    def store(self, e: Experience) -> None:
+    def _add_to_buffer(self, e: Experience) -> None:
         with self.lock:
             self.buffer.add(e.state, self.info.space.index(e.ptype), e.params, e.reward, e.next_state,
                             e.terminal, e.episode_end, e.success, e.source, e.episode_id)
+
+    def store(self, e: Experience) -> None:
+        self._add_to_buffer(e)
         self.on_experience(e)
 
     def add_external(self, e: Experience) -> None:
         """A transition executed by the evolver (source p_s or p_d) enters D (paper: every executed
         transition, RL or EA, goes to D). It is not republished: its publisher already did."""
-        with self.lock:
-            self.buffer.add(e.state, self.info.space.index(e.ptype), e.params, e.reward, e.next_state,
-                            e.terminal, e.episode_end, e.success, e.source, e.episode_id)
-            self.counters.external_transitions += 1
+        self._add_to_buffer(e)
+        self.counters.external_transitions += 1
 
     # -- learning -----------------------------------------------------------------------------------
     def train_step_if_due(self) -> bool:

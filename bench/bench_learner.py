@@ -4,7 +4,9 @@
 
 The reference computes the same losses (Eqs. 2-4, the same exact expectation over types) the way a
 direct reading of the paper would: one nn.Sequential per parameter network, and the critics called
-once per type in a Python loop. Both run alternately in rounds, so machine noise hits them alike.
+once per type in a Python loop. The batched implementation runs twice: in float32 and with its
+hidden-to-hidden products in bfloat16 (``sac.hidden_precision``). All run alternately in rounds, so
+machine noise hits them alike.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from __future__ import annotations
 import argparse
 import math
 import time
+from dataclasses import replace
 
 import torch
 from torch import nn
@@ -119,20 +122,25 @@ def main() -> None:
     dims = (4, 4, 4, 1, 4, 4, 4, 4)[:args.types]
     space = ActionSpace(tuple(range(args.types)), dims)
     config = SACConfig(hidden=(args.hidden, args.hidden), batch_size=args.batch)
-    batched, loop = HierarchicalSAC(args.obs, space, config), LoopSAC(args.obs, space, config)
+    impls = {
+        'batched, float32': HierarchicalSAC(args.obs, space, config).update,
+        'batched, bf16 hidden layers': HierarchicalSAC(args.obs, space, replace(config, hidden_precision='bfloat16')).update,
+        'per-type loop reference': LoopSAC(args.obs, space, config).update,
+    }
     b = batch(args.obs, space, args.batch)
-    for impl in (batched.update, loop.update):      # warm-up
-        rate(impl, b, 1.0)
-    fast, slow = [], []
+    for update in impls.values():      # warm-up
+        rate(update, b, 1.0)
+    rates: dict[str, list[float]] = {name: [] for name in impls}
     for _ in range(args.rounds):
-        fast.append(rate(batched.update, b, args.seconds / args.rounds))
-        slow.append(rate(loop.update, b, args.seconds / args.rounds))
-    f, s = sum(fast) / len(fast), sum(slow) / len(slow)
+        for name, update in impls.items():
+            rates[name].append(rate(update, b, args.seconds / args.rounds))
+    mean = {name: sum(r) / len(r) for name, r in rates.items()}
+    reference = mean['per-type loop reference']
     print(f'batch {args.batch}, hidden {args.hidden}x2, {args.types} types, obs {args.obs}, {args.threads} threads, '
           f'{args.rounds} alternating rounds')
-    print(f'  batched (stacked weights) {f:8.1f} updates/s   per round: {", ".join(f"{x:.0f}" for x in fast)}')
-    print(f'  per-type loop reference   {s:8.1f} updates/s   per round: {", ".join(f"{x:.0f}" for x in slow)}')
-    print(f'  ratio batched / loop      {f / s:8.2f}x')
+    for name, r in rates.items():
+        print(f'  {name:28s} {mean[name]:8.1f} updates/s  {mean[name] / reference:5.2f}x the loop   '
+              f'per round: {", ".join(f"{x:.0f}" for x in r)}')
 
 
 if __name__ == '__main__':

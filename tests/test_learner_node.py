@@ -91,3 +91,19 @@ def test_learner_waits_for_a_missing_sim_and_starts_when_it_appears(launch, tmp_
     start_sim(launch)
     assert wait_exit(learner, 120) == 0, learner.log()[-3000:]
     assert load_checkpoint(run)['counters']['env_steps'] >= 50
+
+
+def test_learner_runs_its_episodes_through_the_execute_primitive_action(launch, tmp_path):
+    """sim_interface:=action: the path a real arm's driver is built around (goal, feedback, result)."""
+    run = tmp_path / 'run'
+    start_sim(launch)
+    learner = start_learner(launch, run, '-p', 'total_env_steps:=150', '-p', 'sim_interface:=action')
+    assert wait_exit(learner, 300) == 0, learner.log()[-3000:]
+    counters = load_checkpoint(run)['counters']
+    assert counters['env_steps'] >= 150 and counters['episodes'] > 0
+
+
+def test_an_unknown_sim_interface_is_refused_with_a_clear_message(launch, tmp_path):
+    learner = start_learner(launch, tmp_path / 'run', '-p', 'sim_interface:=carrier_pigeon')
+    assert wait_exit(learner, 60) == 2
+    assert "unknown sim interface 'carrier_pigeon'" in learner.log() and 'Traceback' not in learner.log()

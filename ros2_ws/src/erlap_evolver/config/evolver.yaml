@@ -13,6 +13,7 @@
     summary_period: 5.0               # s between /erlap/population summaries
     deterministic_instantiation: false
     sim_timeout: 10.0
+    sim_interface: service     # service (step_primitive, the fast path) | action (execute_primitive)
     seed: 0
     success_size: 10                  # |P_s|
     development_size: 40              # |P_d|

@@ -48,6 +48,7 @@ class EvolverNode(Node):
         self.declare_parameter('summary_period', 5.0)     # s between population summaries
         self.declare_parameter('deterministic_instantiation', False)   # mean instead of sampled params
         self.declare_parameter('sim_timeout', 10.0)
+        self.declare_parameter('sim_interface', 'service')   # service (step_primitive) | action (execute_primitive)
         for f in fields(EvolverConfig):
             if f.name != 'operators':
                 self.declare_parameter(f.name, f.default)
@@ -60,7 +61,7 @@ class EvolverNode(Node):
         self.rng = np.random.default_rng(self.config.seed + 1)
 
         self.sim = SimClient(self, value['session'], value['task'], value['reward_mode'], value['library'],
-                             value['sim_namespace'], float(value['sim_timeout']))
+                             value['sim_namespace'], float(value['sim_timeout']), value['sim_interface'])
         self.instantiate_client = self.create_client(InstantiatePrimitive, INSTANTIATE_SERVICE)
         self.experience_pub = self.create_publisher(Transition, EXPERIENCE_TOPIC, EXPERIENCE_QOS)
         self.summary_pub = self.create_publisher(PopulationSummary, POPULATION_TOPIC, 10)

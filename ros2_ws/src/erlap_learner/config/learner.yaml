@@ -13,6 +13,7 @@
     progress_period: 5.0       # s between progress lines and /erlap/learner_stats
     torch_threads: 1           # leave the other core to the sim
     sim_timeout: 10.0          # s without an answer before the sim counts as gone
+    sim_interface: service     # service (step_primitive, the fast path) | action (execute_primitive)
     seed: 0
     total_env_steps: 0         # RL primitives to run; 0 = until stopped
     warmup_steps: 500          # uniformly random primitives first
@@ -34,3 +35,7 @@
       param_entropy_per_dim: -1.0   # target entropy of pi_p^a = -d_a
       reward_scale: 10.0       # rewards enter the critic times this (dense returns are in [0, 1])
       success_reward: 0.0      # per-step value of an absorbing success state (0 = plain terminal)
+      hidden_precision: float32     # float32 | bfloat16 (hidden-to-hidden products on AMX/AVX-512 bf16 units)
+      normalize_observations: true  # standardize inputs by running statistics of D's states
+      obs_min_std: 0.01        # floor of those standard deviations (1 unit per cm at most)
+      obs_clip: 10.0           # standardized inputs are clipped to +-this

@@ -248,6 +248,7 @@ class Learner:
 
     def _add_to_buffer(self, e: Experience) -> None:
         with self.lock:
+            self.agent.observe(e.state)
             self.buffer.add(e.state, self.info.space.index(e.ptype), e.params, e.reward, e.next_state,
                             e.terminal, e.episode_end, e.success, e.source, e.episode_id)
 

@@ -50,6 +50,7 @@ class LearnerNode(Node):
         self.declare_parameter('progress_period', 5.0)         # s between progress lines and stats
         self.declare_parameter('torch_threads', 1)             # the sim needs the other core
         self.declare_parameter('sim_timeout', 10.0)            # s without an answer before the sim counts as gone
+        self.declare_parameter('sim_interface', 'service')   # service (step_primitive) | action (execute_primitive)
         for f in fields(LearnerConfig):
             self.declare_parameter(f.name, f.default)
         for f in fields(SACConfig):
@@ -65,7 +66,7 @@ class LearnerNode(Node):
         torch.set_num_threads(int(value['torch_threads']))
 
         self.sim = SimClient(self, value['session'], value['task'], value['reward_mode'], value['library'],
-                             value['sim_namespace'], float(value['sim_timeout']))
+                             value['sim_namespace'], float(value['sim_timeout']), value['sim_interface'])
         self.experience_pub = self.create_publisher(Transition, EXPERIENCE_TOPIC, EXPERIENCE_QOS)
         self.sequence_pub = self.create_publisher(PrimitiveSequence, RL_SEQUENCES_TOPIC, 100)
         self.stats_pub = self.create_publisher(LearnerStats, STATS_TOPIC, 10)

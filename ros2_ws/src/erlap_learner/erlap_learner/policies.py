@@ -43,11 +43,57 @@ class ActionSpace:
         return self.types.index(ptype)
 
 
-class StackedLinear(nn.Module):
-    """``k`` independent linear layers applied in one batched matmul: (k, B, in) -> (k, B, out)."""
+class ObservationNormalizer(nn.Module):
+    """Running mean and variance of the observations entering D; the networks see
+    (s - mean) / max(std, min_std), clipped to +-clip.
 
-    def __init__(self, k: int, in_features: int, out_features: int):
+    Raw observations are metres and unit quaternions: a cube's +-3 cm of placement spread is a tiny input
+    next to a table height of 0.8, and without rescaling the parameter networks barely react to where the
+    object is. ``min_std`` keeps near-constant entries (a resting cube's height) from being amplified past
+    one unit per centimetre.
+    """
+
+    def __init__(self, dim: int, min_std: float = 0.01, clip: float = 10.0):
         super().__init__()
+        self.min_std, self.clip = min_std, clip
+        self.register_buffer('count', torch.zeros((), dtype=torch.float64))
+        self.register_buffer('mean', torch.zeros(dim, dtype=torch.float64))
+        self.register_buffer('m2', torch.zeros(dim, dtype=torch.float64))   # sum of squared deviations
+
+    def update(self, obs: torch.Tensor) -> None:
+        """Merge a batch (n, dim) into the running moments (Chan et al.'s parallel variance update)."""
+        obs = obs.to(torch.float64).reshape(-1, self.mean.numel())
+        n = obs.shape[0]
+        if n == 0:
+            return
+        batch_mean = obs.mean(0)
+        batch_m2 = ((obs - batch_mean) ** 2).sum(0)
+        total = self.count + n
+        delta = batch_mean - self.mean
+        self.mean += delta * (n / total)
+        self.m2 += batch_m2 + delta ** 2 * (self.count * n / total)
+        self.count.copy_(total)
+
+    def std(self) -> torch.Tensor:
+        if self.count < 2:
+            return torch.ones_like(self.mean)
+        return (self.m2 / self.count).sqrt().clamp_min(self.min_std)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        scaled = (obs - self.mean.to(obs.dtype)) / self.std().to(obs.dtype)
+        return scaled.clamp(-self.clip, self.clip)
+
+
+class StackedLinear(nn.Module):
+    """``k`` independent linear layers applied in one batched matmul: (k, B, in) -> (k, B, out).
+
+    With ``compute_dtype=torch.bfloat16`` the product runs in bfloat16 (weights and gradients stay float32):
+    on CPUs with AMX tiles that matmul is ~6x faster than float32.
+    """
+
+    def __init__(self, k: int, in_features: int, out_features: int, compute_dtype: torch.dtype = torch.float32):
+        super().__init__()
+        self.compute_dtype = compute_dtype
         self.weight = nn.Parameter(torch.empty(k, in_features, out_features))
         self.bias = nn.Parameter(torch.empty(k, 1, out_features))
         bound = 1.0 / math.sqrt(in_features)    # nn.Linear's default initialization, per member
@@ -55,16 +101,26 @@ class StackedLinear(nn.Module):
         nn.init.uniform_(self.bias, -bound, bound)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return torch.baddbmm(self.bias, x, self.weight)
+        if self.compute_dtype == torch.float32:
+            return torch.baddbmm(self.bias, x, self.weight)
+        low = self.compute_dtype
+        return torch.baddbmm(self.bias.to(low), x.to(low), self.weight.to(low)).float()
 
 
 class StackedMLP(nn.Module):
-    """``k`` MLPs with ReLU hidden layers, evaluated together."""
+    """``k`` MLPs with ReLU hidden layers, evaluated together.
 
-    def __init__(self, k: int, in_features: int, hidden: tuple[int, ...], out_features: int):
+    ``hidden_dtype`` is the compute precision of the hidden-to-hidden layers, which hold nearly all the
+    arithmetic; the input layer (observation precision) and the output layer stay float32.
+    """
+
+    def __init__(self, k: int, in_features: int, hidden: tuple[int, ...], out_features: int,
+                 hidden_dtype: torch.dtype = torch.float32):
         super().__init__()
         sizes = (in_features, *hidden, out_features)
-        self.layers = nn.ModuleList(StackedLinear(k, a, b) for a, b in zip(sizes[:-1], sizes[1:]))
+        last = len(sizes) - 2
+        self.layers = nn.ModuleList(StackedLinear(k, a, b, hidden_dtype if 0 < i < last else torch.float32)
+                                    for i, (a, b) in enumerate(zip(sizes[:-1], sizes[1:])))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         for layer in self.layers[:-1]:
@@ -97,10 +153,11 @@ class TaskNetwork(nn.Module):
 class ParameterNetworks(nn.Module):
     """pi_p^a(x|s) for every type a at once: tanh-squashed diagonal Gaussians over each type's own dims."""
 
-    def __init__(self, obs_dim: int, space: ActionSpace, hidden: tuple[int, ...]):
+    def __init__(self, obs_dim: int, space: ActionSpace, hidden: tuple[int, ...],
+                 hidden_dtype: torch.dtype = torch.float32):
         super().__init__()
         self.n_types, self.max_dim = space.n_types, space.max_dim
-        self.net = StackedMLP(space.n_types, obs_dim, hidden, 2 * space.max_dim)
+        self.net = StackedMLP(space.n_types, obs_dim, hidden, 2 * space.max_dim, hidden_dtype)
         self.register_buffer('mask', space.mask())
 
     def distribution(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -128,10 +185,11 @@ class ParameterNetworks(nn.Module):
 class TwinCritic(nn.Module):
     """Q_theta1, Q_theta2 (s, xi) with xi = (one-hot a, x): two critics in one stacked network."""
 
-    def __init__(self, obs_dim: int, space: ActionSpace, hidden: tuple[int, ...]):
+    def __init__(self, obs_dim: int, space: ActionSpace, hidden: tuple[int, ...],
+                 hidden_dtype: torch.dtype = torch.float32):
         super().__init__()
         self.n_types = space.n_types
-        self.net = StackedMLP(2, obs_dim + space.n_types + space.max_dim, hidden, 1)
+        self.net = StackedMLP(2, obs_dim + space.n_types + space.max_dim, hidden, 1, hidden_dtype)
 
     def forward(self, obs: torch.Tensor, type_index: torch.Tensor, params: torch.Tensor) -> torch.Tensor:
         """Q of both critics, (2, B), for types given as indices (B,) and padded params (B, max_dim)."""

@@ -1,7 +1,9 @@
 """ROS glue shared by the learner and evolver nodes: the sim as a PrimitiveEnvironment, message conversion.
 
 ``SimClient`` needs the node's executor spinning in another thread (both nodes do that): it sends a
-request, then lets the caller work (``while_waiting``) until the response arrives.
+request, then lets the caller work (``while_waiting``) until the response arrives. Primitives go either
+through the ``step_primitive`` service (the fast path in simulation) or the ``execute_primitive`` action
+(what a real arm's driver is built around).
 """
 
 from __future__ import annotations
@@ -15,7 +17,9 @@ import time
 import numpy as np
 import rclpy
 from erlap_msgs.msg import Primitive, PrimitiveResult, PrimitiveSequence, Transition
+from erlap_msgs.action import ExecutePrimitive
 from erlap_msgs.srv import ResetEpisode, StepPrimitive
+from rclpy.action import ActionClient
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -72,23 +76,30 @@ def sequence_to_msg(record: EpisodeRecord, task: str, origin: str = 'rl') -> Pri
         primitives=[Primitive(type=int(t), params=floats(p)) for t, p in record.primitives])
 
 
-def call_service(client, request, timeout: float, while_waiting=None):
-    """Call a service and wait for its answer, letting ``while_waiting()`` work meanwhile (until it
-    returns False). Raises ConnectionError if the server is absent or silent for ``timeout`` s."""
-    if not client.service_is_ready():
-        raise ConnectionError(f'{client.srv_name} is not available')
-    future = client.call_async(request)
+def wait_future(future, timeout: float, what: str, while_waiting=None, on_timeout=None):
+    """Wait for an rclpy future, letting ``while_waiting()`` work meanwhile (until it returns False).
+    Polled: the executor thread completes the future as soon as the answer is taken, whereas a
+    done-callback waits for the executor's next wake-up. ConnectionError after ``timeout`` s."""
     deadline = time.monotonic() + timeout
-    # Poll the future: the executor thread completes it as soon as the response is taken, whereas a
-    # done-callback waits for the executor's next wake-up.
     while not future.done():
         if while_waiting is not None and while_waiting():
             continue
         if time.monotonic() > deadline:
-            client.remove_pending_request(future)
-            raise ConnectionError(f'{client.srv_name}: no answer within {timeout} s')
+            if on_timeout is not None:
+                on_timeout()
+            raise ConnectionError(f'{what}: no answer within {timeout} s')
         time.sleep(POLL_PERIOD)
     return future.result()
+
+
+def call_service(client, request, timeout: float, while_waiting=None):
+    """Call a service and wait for its answer (see wait_future). ConnectionError if the server is absent
+    or silent for ``timeout`` s."""
+    if not client.service_is_ready():
+        raise ConnectionError(f'{client.srv_name} is not available')
+    future = client.call_async(request)
+    return wait_future(future, timeout, client.srv_name, while_waiting,
+                       lambda: client.remove_pending_request(future))
 
 
 def run_node(node_class, args=None) -> None:
@@ -99,7 +110,12 @@ def run_node(node_class, args=None) -> None:
     Single-threaded on purpose: rclpy's MultiThreadedExecutor spins hot on a subscription that receives
     its own node's messages (measured: 73 ms instead of 8 ms per sim call, a core burnt)."""
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = node_class()
+    try:
+        node = node_class()
+    except ValueError as err:       # a bad parameter value: say which, no traceback
+        print(f'{node_class.__name__}: {err}', file=sys.stderr)
+        rclpy.try_shutdown()
+        sys.exit(2)
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: node.stop.set())
     executor = SingleThreadedExecutor()
@@ -129,13 +145,19 @@ def run_node(node_class, args=None) -> None:
 class SimClient:
     """A session of a sim node (or any driver serving the same interfaces) as a PrimitiveEnvironment."""
 
+    INTERFACES = ('service', 'action')
+
     def __init__(self, node: Node, session: str, task: str = '', reward_mode: str = '', library: str = '',
-                 namespace: str = '', timeout: float = 30.0):
-        self.node, self.session, self.timeout = node, session, timeout
+                 namespace: str = '', timeout: float = 30.0, interface: str = 'service'):
+        if interface not in self.INTERFACES:
+            raise ValueError(f'unknown sim interface {interface!r}; use {" or ".join(self.INTERFACES)}')
+        self.node, self.session, self.timeout, self.interface = node, session, timeout, interface
         self.task, self.reward_mode, self.library = task, reward_mode, library
         prefix = namespace.rstrip('/') + '/' if namespace else ''
         self.reset_client = node.create_client(ResetEpisode, prefix + 'reset_episode')
         self.step_client = node.create_client(StepPrimitive, prefix + 'step_primitive')
+        self.action_name = prefix + 'execute_primitive'
+        self.action_client = ActionClient(node, ExecutePrimitive, self.action_name) if interface == 'action' else None
         self.info: EnvInfo | None = None
         self.spec = None
 
@@ -153,8 +175,11 @@ class SimClient:
         return None
 
     def wait_for_sim(self, timeout: float) -> bool:
-        return self.reset_client.wait_for_service(timeout_sec=timeout) and \
-            self.step_client.wait_for_service(timeout_sec=timeout)
+        if not self.reset_client.wait_for_service(timeout_sec=timeout):
+            return False
+        if self.action_client is not None:
+            return self.action_client.wait_for_server(timeout_sec=timeout)
+        return self.step_client.wait_for_service(timeout_sec=timeout)
 
     def _call(self, client, request, while_waiting=None):
         return call_service(client, request, self.timeout, while_waiting)
@@ -171,9 +196,29 @@ class SimClient:
         return np.asarray(response.observation, np.float32), self.info
 
     def step(self, ptype, params, while_waiting=None) -> StepOutcome:
-        request = StepPrimitive.Request(session=self.session)
-        request.primitive = Primitive(type=int(ptype), params=floats(params))
-        r = self._call(self.step_client, request, while_waiting).result
+        primitive = Primitive(type=int(ptype), params=floats(params))
+        if self.action_client is None:
+            r = self._call(self.step_client, StepPrimitive.Request(session=self.session, primitive=primitive),
+                           while_waiting).result
+        else:
+            r = self._execute(ExecutePrimitive.Goal(session=self.session, primitive=primitive), while_waiting)
         return StepOutcome(np.asarray(r.observation, np.float32), float(r.reward), r.success, r.terminal,
                            r.truncated, int(r.execution_length), int(r.episode_length), int(r.error_code),
                            r.error_message)
+
+    def _execute(self, goal, while_waiting) -> PrimitiveResult:
+        """One ExecutePrimitive goal, accepted and finished. Requests start on the executor thread: rclpy's
+        ActionClient registers a request only after sending it, and an answer its executor takes in
+        between is dropped ("Ignoring unexpected goal response")."""
+        if not self.action_client.server_is_ready():
+            raise ConnectionError('execute_primitive is not available')
+        name = self.action_name
+
+        def on_executor(start_request):
+            started = wait_future(self.node.executor.create_task(start_request), self.timeout, name, while_waiting)
+            return wait_future(started, self.timeout, name, while_waiting)
+
+        handle = on_executor(lambda: self.action_client.send_goal_async(goal))
+        if not handle.accepted:
+            raise ConnectionError(f'{name} rejected the goal')
+        return on_executor(handle.get_result_async).result.result

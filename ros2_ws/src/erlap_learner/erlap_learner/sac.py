@@ -14,12 +14,14 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 import torch
 
-from .policies import ActionSpace, ParameterNetworks, TaskNetwork, TwinCritic
+from .policies import ActionSpace, ObservationNormalizer, ParameterNetworks, TaskNetwork, TwinCritic
+
+PRECISIONS = {'float32': torch.float32, 'bfloat16': torch.bfloat16}
 
 
 @dataclass
@@ -45,6 +47,14 @@ class SACConfig:
     # dense success reward already pays for the rest of the horizon. Set it for a driver whose episodes
     # end on success without that credit, so finishing early is not worth less than hovering.
     success_reward: float = 0.0
+    # Compute precision of the hidden-to-hidden layers of the parameter networks and critics: 'bfloat16'
+    # uses the CPU's AMX/AVX-512 bf16 units (parameters, optimizer and losses stay float32).
+    hidden_precision: str = 'float32'
+    # Observations are standardized by running statistics of D's states before every network
+    # (see ObservationNormalizer); entries whose spread is below obs_min_std are scaled by 1/obs_min_std.
+    normalize_observations: bool = True
+    obs_min_std: float = 0.01
+    obs_clip: float = 10.0
 
     @classmethod
     def from_dict(cls, values: dict) -> 'SACConfig':
@@ -85,9 +95,13 @@ class HierarchicalSAC:
         self.config = config = config or SACConfig()
         self.space, self.obs_dim = space, obs_dim
         torch.manual_seed(seed)
+        if config.hidden_precision not in PRECISIONS:
+            raise ValueError(f'unknown hidden_precision {config.hidden_precision!r}; use {" or ".join(PRECISIONS)}')
+        hidden_dtype = PRECISIONS[config.hidden_precision]
+        self.obs_normalizer = ObservationNormalizer(obs_dim, config.obs_min_std, config.obs_clip)
         self.task_net = TaskNetwork(obs_dim, space, config.hidden)
-        self.param_nets = ParameterNetworks(obs_dim, space, config.hidden)
-        self.critic = TwinCritic(obs_dim, space, config.hidden)
+        self.param_nets = ParameterNetworks(obs_dim, space, config.hidden, hidden_dtype)
+        self.critic = TwinCritic(obs_dim, space, config.hidden, hidden_dtype)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.log_alpha_type = torch.tensor(math.log(config.initial_alpha), requires_grad=True)
         self.log_alpha_param = torch.tensor(math.log(config.initial_alpha), requires_grad=True)
@@ -113,7 +127,7 @@ class HierarchicalSAC:
     def act(self, obs: np.ndarray, deterministic: bool = False) -> tuple[int, np.ndarray]:
         """Algorithm 1 lines 6-7: a ~ pi_a(.|s), x ~ pi_p^a(.|s); deterministic = argmax type, mean params.
         Returns the erlap_msgs type constant and the type's own (unpadded) parameters."""
-        s = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
+        s = self.network_input(torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0))
         probs, _ = self.task_net(s)
         index = int(probs.argmax()) if deterministic else int(torch.multinomial(probs[0], 1))
         return self.space.types[index], self.instantiate_index(s, index, deterministic)
@@ -121,8 +135,16 @@ class HierarchicalSAC:
     @torch.no_grad()
     def instantiate(self, obs: np.ndarray, ptype: int, deterministic: bool = False) -> np.ndarray:
         """x ~ pi_p^a(.|s) for a given type a: what the evolver asks for re-instantiated primitives."""
-        s = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
+        s = self.network_input(torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0))
         return self.instantiate_index(s, self.space.index(ptype), deterministic)
+
+    def observe(self, obs: np.ndarray) -> None:
+        """Fold observations entering D, (n, obs_dim) or (obs_dim,), into the input statistics."""
+        if self.config.normalize_observations:
+            self.obs_normalizer.update(torch.as_tensor(np.asarray(obs, dtype=np.float32)))
+
+    def network_input(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.obs_normalizer(obs) if self.config.normalize_observations else obs
 
     def instantiate_index(self, s: torch.Tensor, index: int, deterministic: bool) -> np.ndarray:
         x, _ = self.param_nets(s, deterministic)
@@ -173,6 +195,7 @@ class HierarchicalSAC:
 
     def update(self, batch: Batch) -> UpdateInfo:
         """One gradient step of Algorithm 1 line 17 on every network, then the target critics' Polyak step."""
+        batch = replace(batch, obs=self.network_input(batch.obs), next_obs=self.network_input(batch.next_obs))
         critic_loss, q = self.critic_loss(batch)
         self.critic_optimizer.zero_grad(set_to_none=True)
         critic_loss.backward()
@@ -194,6 +217,7 @@ class HierarchicalSAC:
     # -- state --------------------------------------------------------------------------------------
     def state_dict(self) -> dict:
         return {
+            'obs_normalizer': self.obs_normalizer.state_dict(),
             'task_net': self.task_net.state_dict(), 'param_nets': self.param_nets.state_dict(),
             'critic': self.critic.state_dict(), 'critic_target': self.critic_target.state_dict(),
             'log_alpha_type': self.log_alpha_type.detach().clone(),
@@ -205,6 +229,7 @@ class HierarchicalSAC:
         }
 
     def load_state_dict(self, state: dict) -> None:
+        self.obs_normalizer.load_state_dict(state['obs_normalizer'])
         self.task_net.load_state_dict(state['task_net'])
         self.param_nets.load_state_dict(state['param_nets'])
         self.critic.load_state_dict(state['critic'])

@@ -207,3 +207,57 @@ def test_loading_a_checkpoint_of_another_task_is_refused():
                     LearnerConfig(buffer_size=8), SACConfig(hidden=(8,)))
     with pytest.raises(ValueError, match='checkpoint is for task'):
         other.load_state_dict(learner.state_dict())
+
+
+def test_bfloat16_hidden_layers_agree_with_float32_and_train():
+    # same weights, two precisions: the bf16 products are rounded, not wrong, and gradients still flow
+    exact = HierarchicalSAC(OBS_DIM, SPACE, SACConfig(hidden=(32, 32)), seed=5)
+    fast = HierarchicalSAC(OBS_DIM, SPACE, SACConfig(hidden=(32, 32), hidden_precision='bfloat16'), seed=5)
+    batch = random_batch(n=64)
+    batch.terminal = (torch.arange(64) % 7 == 0).float()
+    q_exact = exact.critic(batch.obs, batch.type_index, batch.params)
+    q_fast = fast.critic(batch.obs, batch.type_index, batch.params)
+    assert q_fast.dtype == torch.float32
+    assert torch.allclose(q_fast, q_exact, atol=0.02, rtol=0.02)
+    assert not torch.equal(q_fast, q_exact)     # the precision really changed
+    before = [p.detach().clone() for p in fast.critic.parameters()]
+    info = fast.update(batch)
+    assert math.isfinite(info.critic_loss)
+    assert all(not torch.equal(b, p) for b, p in zip(before, fast.critic.parameters()))
+    assert all(p.dtype == torch.float32 for p in fast.critic.parameters())
+
+
+def test_unknown_hidden_precision_is_refused():
+    with pytest.raises(ValueError, match='hidden_precision'):
+        small_agent(hidden_precision='float16')
+
+
+def test_observation_normalizer_matches_numpy_moments_in_any_batching():
+    from erlap_learner.policies import ObservationNormalizer
+    rng = np.random.default_rng(0)
+    data = rng.normal([0.8, 0.0, 5.0], [0.05, 0.002, 3.0], size=(500, 3))
+    norm = ObservationNormalizer(3, min_std=0.01, clip=10.0)
+    for chunk in np.array_split(data, [1, 2, 50, 333]):      # uneven batches, one of a single row
+        norm.update(torch.as_tensor(chunk))
+    assert torch.allclose(norm.mean, torch.as_tensor(data.mean(0)), atol=1e-9)
+    expected_std = np.maximum(data.std(0), 0.01)          # the 2 mm spread is floored at 1 cm
+    assert torch.allclose(norm.std(), torch.as_tensor(expected_std), atol=1e-9)
+    out = norm(torch.tensor([[0.8, 0.0, 5.0], [10.0, 1.0, -100.0]], dtype=torch.float32))
+    assert torch.allclose(out[0], torch.as_tensor((np.array([0.8, 0.0, 5.0]) - data.mean(0)) / expected_std,
+                                                  dtype=torch.float32), atol=1e-4)
+    assert torch.equal(out[1], torch.tensor([10.0, 10.0, -10.0]))   # clipped
+
+
+def test_learner_feeds_the_normalizer_and_checkpoints_it(tmp_path):
+    learner = Learner(EnvInfo('t', 'dense', 'primitives', OBS_DIM, SPACE, (20, 1, 2), 150), LearnerConfig(),
+                      SACConfig(hidden=(8,)))
+    for k in range(10):
+        learner.store(Experience('e', k, np.full(OBS_DIM, k, np.float32), 0, np.zeros(2, np.float32), 0.0,
+                                 np.zeros(OBS_DIM, np.float32), False, k == 9, False, 20))
+    assert float(learner.agent.obs_normalizer.count) == 10
+    assert np.allclose(learner.agent.obs_normalizer.mean.numpy(), 4.5)
+    path = tmp_path / 'c.pt'
+    checkpoint.save(path, learner.state_dict())
+    restored = Learner(learner.info, LearnerConfig(), SACConfig(hidden=(8,)))
+    restored.load_state_dict(checkpoint.load(path))
+    assert torch.equal(restored.agent.obs_normalizer.m2, learner.agent.obs_normalizer.m2)

@@ -96,7 +96,7 @@ class LoopSAC:
 def batch(obs_dim: int, space: ActionSpace, size: int) -> Batch:
     types = torch.randint(0, space.n_types, (size,))
     return Batch(torch.randn(size, obs_dim), types, (torch.rand(size, space.max_dim) * 2 - 1) * space.mask()[types],
-                 torch.rand(size), torch.randn(size, obs_dim), torch.zeros(size))
+                 torch.rand(size), torch.randn(size, obs_dim), torch.zeros(size), torch.zeros(size))
 
 
 def rate(update, b: Batch, seconds: float) -> float:

@@ -15,8 +15,9 @@ SMALL = ['-p', 'sac.hidden:=[128,128]', '-p', 'sac.batch_size:=128', '-p', 'warm
          '-p', 'learning_starts:=200']
 
 
-def start_sim(launch, *extra):
-    return launch('erlap_sim', 'sim_node', '--ros-args', '-p', 'task:=reach', '-p', 'max_execution_length:=60',
+def start_sim(launch, *extra, cap=60):
+    """The sim on the tiny reach task; episodes of at most cap / 20 reaches."""
+    return launch('erlap_sim', 'sim_node', '--ros-args', '-p', 'task:=reach', '-p', f'max_execution_length:={cap}',
                   *extra)
 
 

@@ -76,7 +76,7 @@ def test_a_primitive_charges_its_length_and_returns_a_full_result(ros, driver):
     assert result.execution_length == p.execution_length == result.episode_length
     assert len(result.observation) == spec.observation_dim and all(math.isfinite(v) for v in result.observation)
     assert math.isfinite(result.reward) and result.reward <= spec.max_reward + 1e-6
-    assert not (result.terminal and not result.success)       # terminal means the goal holds
+    assert not (result.success and not result.terminal)       # success ends the episode
 
 
 def test_malformed_requests_get_their_error_codes_and_move_nothing(ros, driver):

@@ -13,10 +13,14 @@ from erlap_nodes import ROOT, load_checkpoint, start_learner, start_sim, wait_ex
 
 
 def test_learner_learns_reach_through_the_real_sim(launch, tmp_path):
-    """Fixed seed, 4000 primitives (about 1.5 CPU minutes here), then 100 deterministic evaluation episodes."""
+    """Fixed seed, 5000 primitives (about 1.5 CPU minutes here), then 100 deterministic evaluation episodes.
+
+    The default cap L = 150: with L = 60 a critic that cannot see the time used values "miss, then
+    succeed" above succeeding at once (each reach is a third of the horizon) and the policy collapses
+    after learning; at L = 150 it measured 100 % at 5,000 and 6,000 primitives on two seeds (embedded)."""
     run = tmp_path / 'run'
-    start_sim(launch)
-    learner = start_learner(launch, run, '-p', 'total_env_steps:=4000', '-p', 'seed:=1')
+    start_sim(launch, cap=150)
+    learner = start_learner(launch, run, '-p', 'total_env_steps:=5000', '-p', 'seed:=1')
     assert wait_exit(learner, 600) == 0, learner.log()[-3000:]
     assert 'success' in learner.log() and 'steps/s' in learner.log()     # the progress line
     result = subprocess.run([str(ROOT / 'scripts/evaluate'), str(run / 'checkpoints/learner.pt'),
@@ -24,7 +28,7 @@ def test_learner_learns_reach_through_the_real_sim(launch, tmp_path):
     assert result.returncode == 0, result.stderr
     evaluation = json.loads((run / 'evaluation.json').read_text())
     assert evaluation['episodes'] == 100
-    assert evaluation['success_rate'] >= 0.35, evaluation
+    assert evaluation['success_rate'] >= 0.9, evaluation
 
 
 def test_learner_publishes_serves_instantiation_and_resumes_exactly(launch, ros, tmp_path):

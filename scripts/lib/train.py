@@ -124,7 +124,10 @@ def main(argv=None) -> int:
     print(f'run directory {run}\nnodes: {n_sims} sim, learner{"" if args.no_evolver else ", evolver"}, recorder '
           f'(logs in {logs})', flush=True)
     t0, offset, interrupted = time.monotonic(), 0, False
-    signal.signal(signal.SIGTERM, signal.default_int_handler)    # SIGTERM stops as cleanly as Ctrl-C
+    # SIGTERM stops as cleanly as Ctrl-C; SIGINT is set too, since a shell starts background jobs with
+    # it ignored (and Python then installs no handler)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.default_int_handler)
     try:
         while learner.poll() is None:
             time.sleep(1.0)

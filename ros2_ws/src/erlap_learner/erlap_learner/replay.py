@@ -108,7 +108,8 @@ class ReplayBuffer:
         idx = self.sample_indices(batch_size)
         return Batch(torch.from_numpy(self.obs[idx]), torch.from_numpy(self.type_index[idx]),
                      torch.from_numpy(self.params[idx]), torch.from_numpy(self.reward[idx]),
-                     torch.from_numpy(self.next_obs[idx]), torch.from_numpy(self.terminal[idx]))
+                     torch.from_numpy(self.next_obs[idx]), torch.from_numpy(self.terminal[idx]),
+                     torch.from_numpy(self.success[idx].astype(np.float32)))
 
     def counts(self) -> BufferCounts:
         n = self.size

@@ -77,6 +77,7 @@ class Batch:
     reward: torch.Tensor        # (B,)
     next_obs: torch.Tensor      # (B, D)
     terminal: torch.Tensor      # (B,) 1.0 where s' is terminal (no bootstrap); truncation bootstraps
+    success: torch.Tensor       # (B,) 1.0 where the transition reached the goal
 
 
 @dataclass
@@ -155,7 +156,7 @@ class HierarchicalSAC:
         """The bracket of Eq. 2 with E_{a'} taken exactly over all types:
         y = r + gamma (1 - terminal) sum_a' pi_a(a'|s') [min_j Q'_j(s', a', x'_a') - alpha_t log pi_a(a'|s')
                                                           - alpha_p log pi_p^a'(x'_a'|s')],  x'_a' ~ pi_p^a'
-        plus, on terminal (success) transitions, the absorbing state's value (see SACConfig.success_reward)."""
+        plus, on successful (terminal) transitions, the absorbing state's value (SACConfig.success_reward)."""
         with torch.no_grad():
             probs, log_probs = self.task_net(batch.next_obs)                  # (B, T)
             next_params, next_param_log_prob = self.param_nets(batch.next_obs)  # (T, B, D), (T, B)
@@ -165,7 +166,7 @@ class HierarchicalSAC:
             gamma = self.config.gamma
             absorbing = self.config.reward_scale * self.config.success_reward / (1.0 - gamma)
             reward = self.config.reward_scale * batch.reward
-            return reward + gamma * ((1.0 - batch.terminal) * value + batch.terminal * absorbing)
+            return reward + gamma * ((1.0 - batch.terminal) * value + batch.success * absorbing)
 
     def critic_loss(self, batch: Batch) -> tuple[torch.Tensor, torch.Tensor]:
         """Eq. 2: J_Q(theta) = (Q_theta(s, xi) - y)^2 for both critics; also returns the Q values."""

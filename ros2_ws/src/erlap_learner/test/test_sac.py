@@ -26,7 +26,8 @@ def random_batch(n=4, seed=0) -> Batch:
     params = torch.rand(n, SPACE.max_dim, generator=g) * 2 - 1
     params *= SPACE.mask()[types]
     return Batch(torch.randn(n, OBS_DIM, generator=g), types, params, torch.rand(n, generator=g),
-                 torch.randn(n, OBS_DIM, generator=g), torch.tensor([0.0, 1.0, 0.0, 0.0][:n]))
+                 torch.randn(n, OBS_DIM, generator=g), torch.tensor([0.0, 1.0, 1.0, 0.0][:n]),   # a success and
+                 torch.tensor([0.0, 1.0, 0.0, 0.0][:n]))                                        # a failed end
 
 
 def squashed_gaussian_log_prob(u: float, mean: float, log_std: float) -> float:
@@ -60,10 +61,10 @@ def test_critic_target_is_the_exact_expectation_over_types_eq2():
                              for i in range(d))
                 q = agent.critic_target(batch.next_obs[b:b + 1], torch.tensor([a]), x[None]).min().item()
                 value += probs[b, a].item() * (q - a_t * log_probs[b, a].item() - a_p * log_px)
-            terminal = batch.terminal[b].item()
+            terminal, success = batch.terminal[b].item(), batch.success[b].item()
             scale = agent.config.reward_scale
             absorbing = scale * agent.config.success_reward / (1 - gamma)
-            expected = scale * batch.reward[b].item() + gamma * ((1 - terminal) * value + terminal * absorbing)
+            expected = scale * batch.reward[b].item() + gamma * ((1 - terminal) * value + success * absorbing)
             assert target[b].item() == pytest.approx(expected, rel=1e-4, abs=1e-4)
 
 
@@ -134,7 +135,7 @@ def test_one_type_library_is_flat_sac():
     agent = HierarchicalSAC(OBS_DIM, ActionSpace((5,), (4,)), SACConfig(hidden=(8,)), seed=0)
     before = agent.alpha_type
     batch = Batch(torch.randn(4, OBS_DIM), torch.zeros(4, dtype=torch.long), torch.rand(4, 4) * 2 - 1,
-                  torch.rand(4), torch.randn(4, OBS_DIM), torch.zeros(4))
+                  torch.rand(4), torch.randn(4, OBS_DIM), torch.zeros(4), torch.zeros(4))
     for _ in range(5):
         agent.update(batch)
     assert agent.alpha_type == pytest.approx(before)     # a certain choice has nothing to tune
@@ -214,7 +215,7 @@ def test_bfloat16_hidden_layers_agree_with_float32_and_train():
     exact = HierarchicalSAC(OBS_DIM, SPACE, SACConfig(hidden=(32, 32)), seed=5)
     fast = HierarchicalSAC(OBS_DIM, SPACE, SACConfig(hidden=(32, 32), hidden_precision='bfloat16'), seed=5)
     batch = random_batch(n=64)
-    batch.terminal = (torch.arange(64) % 7 == 0).float()
+    batch.terminal = batch.success = (torch.arange(64) % 7 == 0).float()
     q_exact = exact.critic(batch.obs, batch.type_index, batch.params)
     q_fast = fast.critic(batch.obs, batch.type_index, batch.params)
     assert q_fast.dtype == torch.float32

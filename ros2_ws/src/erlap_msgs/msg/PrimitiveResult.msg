@@ -18,7 +18,7 @@ string error_message        # human-readable reason when error_code != OK
 float32[] observation       # observation after the primitive (the unchanged one on error)
 float32 reward              # reward of this execution (0 on error)
 bool success                # the task goal holds after this primitive
-bool terminal               # the episode ended in a terminal state (success): do not bootstrap
+bool terminal               # the episode ended in a terminal state (success, or an object lost): do not bootstrap
 bool truncated              # the episode ended because the cap L is reached: bootstrap
 uint32 execution_length     # l of this primitive (0 on error)
 uint32 episode_length       # cumulative sum of l in this episode so far

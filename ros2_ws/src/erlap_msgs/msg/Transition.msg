@@ -8,8 +8,8 @@ float32[] state              # s
 erlap_msgs/Primitive primitive  # xi = (a, x) as executed (normalized params)
 float32 reward               # r
 float32[] next_state         # s'
-bool terminal                # s' is terminal (success): no bootstrap
-bool truncated               # the episode ended at the cap after this step
+bool terminal                # s' is terminal (success, or an object lost): no bootstrap
+bool truncated               # the episode ended at the cap (or the sequence ended) after this step: bootstrap
 bool success                 # the task goal holds in s'
 uint32 execution_length      # l of the primitive
 string source                # rl | p_s | p_d | eval

@@ -1,9 +1,9 @@
 """PrimitiveEnv: one simulated episode stream of a task, stepped one primitive at a time (no ROS).
 
 Every request is validated before anything moves; a bad request raises PrimitiveError with a code of
-erlap_msgs/PrimitiveResult and leaves the episode as it was. An episode ends on success (terminal) or
-when the next primitive would push the cumulative execution length past the cap L: that primitive is
-dropped, as MAPLE does, and the episode is truncated.
+erlap_msgs/PrimitiveResult and leaves the episode as it was. An episode ends in a terminal state on
+success or when an object leaves the table; it is truncated at the cap L (a primitive that would push
+the cumulative execution length past L is dropped, as MAPLE does).
 """
 
 from __future__ import annotations
@@ -221,10 +221,13 @@ class PrimitiveEnv:
             # an episode's return is the time average of the robosuite-style reward over L, so cheap
             # primitives cannot farm reward by hovering and finishing early always pays most
             reward = self.task.dense_reward(self.data) * l / cap
-        truncated = not success and (lost or self.episode_length >= self.config.max_execution_length)
-        self.done = success or truncated
+        # terminal (no bootstrap): the goal reached or an object lost, after which nothing can be earned;
+        # truncated (bootstrap): the cap L, which the observation does not show (as in MAPLE)
+        terminal = success or lost
+        truncated = not terminal and self.episode_length >= self.config.max_execution_length
+        self.done = terminal or truncated
         self._obs = self._observe()
-        return StepResult(self._obs.copy(), float(reward), bool(success), bool(success), bool(truncated), l,
+        return StepResult(self._obs.copy(), float(reward), bool(success), bool(terminal), bool(truncated), l,
                           self.episode_length, l * ctrl.substeps)
 
     @property

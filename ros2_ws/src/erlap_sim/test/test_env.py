@@ -205,7 +205,7 @@ def test_an_object_thrown_off_the_table_ends_the_episode_without_success():
     env.reset(96)
     result = env.step(prim.GRASP, [0.65, -0.21, -0.93, 0.67])
     assert not env.task.objects_in_scene(env.data)
-    assert not result.success and result.truncated and env.done and result.reward < 0.01
+    assert not result.success and result.terminal and not result.truncated and env.done and result.reward < 0.01
 
 
 def test_a_cube_thrown_up_without_a_grasp_is_not_lifted():

@@ -196,6 +196,7 @@ class HierarchicalSAC:
 
     def update(self, batch: Batch) -> UpdateInfo:
         """One gradient step of Algorithm 1 line 17 on every network, then the target critics' Polyak step."""
+        # the loss methods below take network inputs: observations already standardized
         batch = replace(batch, obs=self.network_input(batch.obs), next_obs=self.network_input(batch.next_obs))
         critic_loss, q = self.critic_loss(batch)
         self.critic_optimizer.zero_grad(set_to_none=True)

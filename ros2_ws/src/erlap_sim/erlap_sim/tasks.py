@@ -15,6 +15,10 @@ import numpy as np
 from .primitives import Workspace
 
 TABLE_Z = 0.8
+# the bin of pick_place and cleanup (assets/bin.xml): inside its walls, x/y and height
+BIN_CENTER = np.array([0.0, 0.15])
+BIN_INNER_HALF = np.array([0.08, 0.07])
+BIN_WALL_TOP = TABLE_Z + 0.05
 
 
 def _tanh_reach(distance: float, scale: float = 10.0) -> float:
@@ -65,6 +69,11 @@ class Task:
             if (g1 in geoms_a and g2 in geoms_b) or (g2 in geoms_a and g1 in geoms_b):
                 return True
         return False
+
+    @staticmethod
+    def inside(p: np.ndarray, center, inner_half, top: float) -> bool:
+        """p's x/y within center +- inner_half and below height top: in a bin, a drawer or a hole."""
+        return bool(np.all(np.abs(p[:2] - center) < inner_half) and p[2] < top)
 
     def grasped(self, data: mujoco.MjData, geoms: set[int]) -> bool:
         """Both finger pads touch the object: robosuite's grasp test."""
@@ -184,9 +193,6 @@ class PickPlace(Task):
     """Carry a can from the left of the table into the bin on the right and let go of it there."""
     name, scene, objects = 'pick_place', 'pick_place.xml', ('can',)
     workspace = Workspace(low=(-0.15, -0.25, 0.8), high=(0.15, 0.25, 1.05))
-    bin_center = np.array([0.0, 0.15])
-    bin_inner_half = np.array([0.08, 0.07])     # inside the walls
-    wall_top = TABLE_Z + 0.05
     can_half_height = 0.035
 
     def __init__(self, model):
@@ -198,8 +204,7 @@ class PickPlace(Task):
                                  TABLE_Z + self.can_half_height), 0.0)
 
     def in_bin(self, data) -> bool:
-        p = self.pos(data, 'can')
-        return bool(np.all(np.abs(p[:2] - self.bin_center) < self.bin_inner_half) and p[2] < self.wall_top)
+        return self.inside(self.pos(data, 'can'), BIN_CENTER, BIN_INNER_HALF, BIN_WALL_TOP)
 
     def dense_reward(self, data):
         # robosuite PickPlace stages: reach 0.1, grasp 0.35, lift 0.35 + 0.35 toward the bin; success 1
@@ -209,7 +214,7 @@ class PickPlace(Task):
         r_grasp = 0.35 if grasped else 0.0
         r_lift = 0.0
         if grasped and p[2] - self.can_half_height > TABLE_Z + 0.03:
-            r_lift = 0.35 + 0.35 * _tanh_reach(np.linalg.norm(p[:2] - self.bin_center))
+            r_lift = 0.35 + 0.35 * _tanh_reach(np.linalg.norm(p[:2] - BIN_CENTER))
         return 1.0 if self.success(data) else max(r_reach, r_grasp, r_lift)
 
     def success(self, data):
@@ -218,7 +223,7 @@ class PickPlace(Task):
     extra_layout = (('bin_pos', 3, 'm'),)
 
     def extra_observation(self, data):
-        return np.array([*self.bin_center, TABLE_Z])
+        return np.array([*BIN_CENTER, TABLE_Z])
 
 
 class Reach(Task):
@@ -284,8 +289,8 @@ class PutIntoDrawer(Task):
         return float(-data.qpos[self.drawer_qpos])
 
     def in_drawer(self, data) -> bool:
-        p, c = self.pos(data, 'cube'), self.drawer_center(data)
-        return bool(np.all(np.abs(p[:2] - c[:2]) < self.drawer_inner_half) and p[2] < self.wall_top)
+        return self.inside(self.pos(data, 'cube'), self.drawer_center(data)[:2], self.drawer_inner_half,
+                           self.wall_top)
 
     def success(self, data):
         return self.in_drawer(data) and not self.grasped(data, self.cube_geoms)
@@ -305,9 +310,6 @@ class Cleanup(Task):
     pick-and-place stages (reach, grasp, carry) of the next cube, scaled into the remaining half."""
     name, scene, objects = 'cleanup', 'cleanup.xml', ('cube_a', 'cube_b')
     workspace = Workspace(low=(-0.15, -0.25, 0.8), high=(0.15, 0.25, 1.05))
-    bin_center = np.array([0.0, 0.15])
-    bin_inner_half = np.array([0.08, 0.07])
-    wall_top = TABLE_Z + 0.05
     half = 0.02
 
     def __init__(self, model):
@@ -324,9 +326,8 @@ class Cleanup(Task):
         self.place(data, 'cube_b', (*b, TABLE_Z + self.half), rng.uniform(-math.pi, math.pi))
 
     def in_bin(self, data, body) -> bool:
-        p = self.pos(data, body)
-        return bool(np.all(np.abs(p[:2] - self.bin_center) < self.bin_inner_half) and p[2] < self.wall_top
-                    and not self.grasped(data, self.geoms[body]))
+        return (self.inside(self.pos(data, body), BIN_CENTER, BIN_INNER_HALF, BIN_WALL_TOP)
+                and not self.grasped(data, self.geoms[body]))
 
     def dense_reward(self, data):
         if self.success(data):
@@ -342,7 +343,7 @@ class Cleanup(Task):
             if grasped:
                 r = 0.5
                 if p[2] - self.half > TABLE_Z + 0.03:
-                    r = 0.6 + 0.4 * _tanh_reach(np.linalg.norm(p[:2] - self.bin_center))
+                    r = 0.6 + 0.4 * _tanh_reach(np.linalg.norm(p[:2] - BIN_CENTER))
             stage = max(stage, r)
         return 0.5 * len(done) + 0.5 * stage
 
@@ -352,7 +353,7 @@ class Cleanup(Task):
     extra_layout = (('bin_pos', 3, 'm'),)
 
     def extra_observation(self, data):
-        return np.array([*self.bin_center, TABLE_Z])
+        return np.array([*BIN_CENTER, TABLE_Z])
 
 
 class PegInsert(Task):
@@ -380,8 +381,7 @@ class PegInsert(Task):
         return low if low[2] < high[2] else high
 
     def inserted(self, data) -> bool:
-        b = self.peg_bottom(data)
-        return bool(np.all(np.abs(b[:2] - self.hole) < self.hole_half) and b[2] < self.block_top - self.depth)
+        return self.inside(self.peg_bottom(data), self.hole, self.hole_half, self.block_top - self.depth)
 
     def dense_reward(self, data):
         # stages: reach 0.2, grasp 0.4, lifted and carried toward the hole 0.4-0.7, partly inserted 0.8
@@ -395,7 +395,7 @@ class PegInsert(Task):
             bottom = self.peg_bottom(data)
             if bottom[2] > TABLE_Z + 0.01:
                 r = 0.4 + 0.3 * _tanh_reach(np.linalg.norm(bottom[:2] - self.hole))
-            if np.all(np.abs(bottom[:2] - self.hole) < self.hole_half) and bottom[2] < self.block_top:
+            if self.inside(bottom, self.hole, self.hole_half, self.block_top):
                 r = 0.8
         return r
 

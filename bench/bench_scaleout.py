@@ -11,19 +11,15 @@ from __future__ import annotations
 import argparse
 import os
 import re
-import signal
-import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / 'ros2_ws' / 'src'
-
-
-def start(tmp: Path, name: str, package: str, exe: str, *args: str) -> subprocess.Popen:
-    return subprocess.Popen([str(ROOT / 'scripts/run_node'), package, exe, '--ros-args', *args],
-                            stdout=open(tmp / f'{name}.log', 'wb'), stderr=subprocess.STDOUT, start_new_session=True)
+sys.path.insert(0, str(ROOT / 'scripts' / 'lib'))
+from train import start, stop  # noqa: E402  (scripts/lib is not a package)
 
 
 def buffer_sizes(log: Path) -> list[tuple[float, int]]:
@@ -35,23 +31,22 @@ def measure(task: str, sims: int, seconds: float, domain: int) -> float:
     os.environ['ROS_DOMAIN_ID'] = str(domain)
     tmp = Path(tempfile.mkdtemp(prefix=f'erlap-scale{sims}-'))
     common = ['-p', f'task:={task}']
-    procs = [start(tmp, f'sim{k}', 'erlap_sim', 'sim_node', *common, '-r', f'__ns:=/sim{k}') for k in (1, 2)[:sims]]
-    procs.append(start(tmp, 'learner', 'erlap_learner', 'learner_node', '--params-file',
-                       str(CONFIG / 'erlap_learner/config/learner.yaml'), *common, '-p', 'sim_namespace:=/sim1',
-                       '-p', f'run_dir:={tmp}/run', '-p', 'progress_period:=2.0'))
-    procs.append(start(tmp, 'evolver', 'erlap_evolver', 'evolver_node', '--params-file',
-                       str(CONFIG / 'erlap_evolver/config/evolver.yaml'), *common,
-                       '-p', f'sim_namespace:=/sim{sims}', '-p', f'state_path:={tmp}/pop.json'))
+    procs = [start(f'sim{k}', 'erlap_sim', 'sim_node', [*common, '-r', f'__ns:=/sim{k}'], tmp)
+             for k in (1, 2)[:sims]]
+    procs.append(start('learner', 'erlap_learner', 'learner_node',
+                       ['--params-file', str(CONFIG / 'erlap_learner/config/learner.yaml'), *common,
+                        '-p', 'sim_namespace:=/sim1', '-p', f'run_dir:={tmp}/run', '-p', 'progress_period:=2.0'], tmp))
+    procs.append(start('evolver', 'erlap_evolver', 'evolver_node',
+                       ['--params-file', str(CONFIG / 'erlap_evolver/config/evolver.yaml'), *common,
+                        '-p', f'sim_namespace:=/sim{sims}', '-p', f'state_path:={tmp}/pop.json'], tmp))
     log = tmp / 'learner.log'
     deadline = time.monotonic() + 120
     while len(buffer_sizes(log)) < 3 and time.monotonic() < deadline:     # past start-up and warm-up
         time.sleep(1.0)
     time.sleep(seconds)
+    sizes = buffer_sizes(log)       # read before stopping: the window ends here
     for p in procs:
-        os.killpg(p.pid, signal.SIGINT)
-    for p in procs:
-        p.wait(60)
-    sizes = buffer_sizes(log)
+        stop(p)
     (t0, d0), (t1, d1) = sizes[2], sizes[-1]
     return (d1 - d0) / (t1 - t0)
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import subprocess
+import time
 from pathlib import Path
 
 import pytest
@@ -24,6 +25,14 @@ def start_sim(launch, *extra, cap=60):
 def start_learner(launch, run_dir, *extra):
     return launch('erlap_learner', 'learner_node', '--ros-args', '--params-file', LEARNER_YAML,
                   '-p', 'task:=reach', '-p', f'run_dir:={run_dir}', '-p', 'progress_period:=2.0', *SMALL, *extra)
+
+
+def wait_for(predicate, timeout=30.0, what='condition'):
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            pytest.fail(f'timed out waiting for {what}')
+        time.sleep(0.05)
 
 
 def wait_exit(node, timeout):

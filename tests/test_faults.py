@@ -7,16 +7,9 @@ import time
 
 import torch
 
-from erlap_nodes import ROOT, load_checkpoint, start_learner, start_sim, wait_exit
+from erlap_nodes import ROOT, load_checkpoint, start_learner, start_sim, wait_exit, wait_for
 
 EVOLVER_YAML = str(ROOT / 'ros2_ws/src/erlap_evolver/config/evolver.yaml')
-
-
-def wait_for(predicate, timeout, what):
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        assert time.monotonic() < deadline, f'timed out waiting for {what}'
-        time.sleep(0.2)
 
 
 def progress_steps(node) -> int:

@@ -8,15 +8,7 @@ import time
 
 import pytest
 
-from erlap_nodes import ROOT
-
-
-def wait_for(predicate, timeout=30.0, what='condition'):
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        if time.monotonic() > deadline:
-            pytest.fail(f'timed out waiting for {what}')
-        time.sleep(0.05)
+from erlap_nodes import ROOT, wait_for
 
 
 def transitions(n):

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import threading
-import time
 
 import rclpy
+from erlap_learner.ros_env import call_on_executor, wait_future
 from rclpy.action import ActionClient
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -36,21 +36,12 @@ class RosClient:
 
     @staticmethod
     def wait(future, timeout: float = 30.0):
-        """Block until the executor thread completes the future (polled: a done-callback would only run
-        on the executor's next wake-up)."""
-        deadline = time.monotonic() + timeout
-        while not future.done():
-            if time.monotonic() > deadline:
-                raise TimeoutError('no answer in time')
-            time.sleep(2e-4)
-        return future.result()
+        """Block until the executor thread completes the future; ConnectionError after ``timeout`` s."""
+        return wait_future(future, timeout, 'request')
 
     def on_executor(self, start_request, timeout: float = 30.0):
-        """Start an rclpy request on the executor thread (``start_request()`` returns its future) and wait
-        for the answer. rclpy's ActionClient registers a request only after sending it, so an answer the
-        executor thread takes in between is dropped ("Ignoring unexpected goal response"): action calls
-        must start on that thread."""
-        return self.wait(self.wait(self.executor.create_task(start_request), timeout), timeout)
+        """Start a request on the executor thread and wait for its answer (action calls need that)."""
+        return call_on_executor(self.executor, start_request, timeout, 'request')
 
     def call(self, client, request, timeout: float = 30.0):
         return self.wait(client.call_async(request), timeout)

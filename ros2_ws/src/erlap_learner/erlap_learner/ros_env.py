@@ -92,6 +92,14 @@ def wait_future(future, timeout: float, what: str, while_waiting=None, on_timeou
     return future.result()
 
 
+def call_on_executor(executor, start_request, timeout: float, what: str, while_waiting=None):
+    """Start an rclpy request on the executor thread (``start_request()`` returns its future) and wait for
+    the answer. rclpy's ActionClient registers a request only after sending it, and an answer its executor
+    takes in between is dropped ("Ignoring unexpected goal response"): action calls must start there."""
+    started = wait_future(executor.create_task(start_request), timeout, what, while_waiting)
+    return wait_future(started, timeout, what, while_waiting)
+
+
 def call_service(client, request, timeout: float, while_waiting=None):
     """Call a service and wait for its answer (see wait_future). ConnectionError if the server is absent
     or silent for ``timeout`` s."""
@@ -207,18 +215,12 @@ class SimClient:
                            r.error_message)
 
     def _execute(self, goal, while_waiting) -> PrimitiveResult:
-        """One ExecutePrimitive goal, accepted and finished. Requests start on the executor thread: rclpy's
-        ActionClient registers a request only after sending it, and an answer its executor takes in
-        between is dropped ("Ignoring unexpected goal response")."""
+        """One ExecutePrimitive goal, accepted and finished (requests start on the executor thread)."""
         if not self.action_client.server_is_ready():
-            raise ConnectionError('execute_primitive is not available')
-        name = self.action_name
-
-        def on_executor(start_request):
-            started = wait_future(self.node.executor.create_task(start_request), self.timeout, name, while_waiting)
-            return wait_future(started, self.timeout, name, while_waiting)
-
-        handle = on_executor(lambda: self.action_client.send_goal_async(goal))
+            raise ConnectionError(f'{self.action_name} is not available')
+        executor, name, timeout = self.node.executor, self.action_name, self.timeout
+        handle = call_on_executor(executor, lambda: self.action_client.send_goal_async(goal), timeout, name,
+                                  while_waiting)
         if not handle.accepted:
             raise ConnectionError(f'{name} rejected the goal')
-        return on_executor(handle.get_result_async).result.result
+        return call_on_executor(executor, handle.get_result_async, timeout, name, while_waiting).result.result

@@ -38,7 +38,7 @@ def test_learner_publishes_serves_instantiation_and_resumes_exactly(launch, ros,
 
     experience, sequences, stats = [], [], []
     ros.node.create_subscription(Transition, '/erlap/experience', experience.append, EXPERIENCE_QOS)
-    ros.node.create_subscription(PrimitiveSequence, '/erlap/rl_sequences', sequences.append, 100)
+    ros.node.create_subscription(PrimitiveSequence, '/erlap/rl_sequences', sequences.append, EXPERIENCE_QOS)
     ros.node.create_subscription(LearnerStats, '/erlap/learner_stats', stats.append, 10)
     run = tmp_path / 'run'
     start_sim(launch)
@@ -82,7 +82,11 @@ def test_learner_publishes_serves_instantiation_and_resumes_exactly(launch, ros,
     with open(run / 'episodes.csv') as f:
         episodes = [int(row['episode']) for row in csv.DictReader(f)]
     assert episodes == list(range(1, second['episodes'] + 1))
-    assert len({t.episode_id for t in experience}) == second['episodes']   # no episode id reused
+    time.sleep(1.0)
+    # the resumed learner's transitions all arrived (its writer keeps them for a reader that matches
+    # late) and no episode id was reused
+    assert len(experience) == second['env_steps'] and len(sequences) == second['episodes']
+    assert len({t.episode_id for t in experience}) == second['episodes']
 
 
 def test_learner_waits_for_a_missing_sim_and_starts_when_it_appears(launch, tmp_path):

@@ -28,25 +28,30 @@ def start_recorder(launch, bag, *extra):
 
 
 def publishers(ros):
+    """Publishers with the QoS of the learner's and the evolver's."""
     from erlap_msgs.msg import PopulationSummary, PrimitiveSequence, Transition
-    from erlap_learner.ros_env import EXPERIENCE_QOS
-    pubs = {'/erlap/experience': ros.node.create_publisher(Transition, '/erlap/experience', EXPERIENCE_QOS),
+    from erlap_learner.ros_env import EXPERIENCE_QOS, STATUS_QOS
+    return {'/erlap/experience': ros.node.create_publisher(Transition, '/erlap/experience', EXPERIENCE_QOS),
             '/erlap/rl_sequences': ros.node.create_publisher(PrimitiveSequence, '/erlap/rl_sequences', EXPERIENCE_QOS),
-            '/erlap/population': ros.node.create_publisher(PopulationSummary, '/erlap/population', 10)}
+            '/erlap/population': ros.node.create_publisher(PopulationSummary, '/erlap/population', STATUS_QOS)}
+
+
+def wait_for_recorder(pubs):
     wait_for(lambda: all(p.get_subscription_count() > 0 for p in pubs.values()), what='the recorder to subscribe')
-    # the publisher sees the match before the recorder's reader has finished it; samples sent in between
-    # never reach a volatile reader (seen in CI: 981 of 3,000 arrived), so give discovery a moment
-    time.sleep(2.0)
-    return pubs
 
 
 def test_recorded_bag_reads_back_with_rosbags_and_mcap_ros2(launch, ros, tmp_path):
     from erlap_msgs.msg import PopulationSummary, Primitive, PrimitiveSequence
     bag = tmp_path / 'bag'
-    recorder = start_recorder(launch, bag)
     pubs = publishers(ros)
     sent = list(transitions(3000))
-    for msg in sent:
+    # the first third goes out before the recorder exists: the writers' transient-local history delivers
+    # it when the recorder joins (a learner restarted under a running recorder is in the same race)
+    for msg in sent[:1000]:
+        pubs['/erlap/experience'].publish(msg)
+    recorder = start_recorder(launch, bag)
+    wait_for_recorder(pubs)
+    for msg in sent[1000:]:
         pubs['/erlap/experience'].publish(msg)
     sequence = PrimitiveSequence(id='rl-0', fitness=0.75, origin='rl', task='lift', seed=3, success=True,
                                  execution_length=40, primitives=[Primitive(type=1, params=[0.5, 0.5, 0.5, 0.5])])
@@ -99,6 +104,7 @@ def test_killed_recorder_leaves_a_bag_that_repair_restores(launch, ros, tmp_path
     bag = tmp_path / 'bag'
     recorder = start_recorder(launch, bag, '-p', 'flush_period:=0.2')
     pubs = publishers(ros)
+    wait_for_recorder(pubs)
     sent = list(transitions(2000))
     for msg in sent:
         pubs['/erlap/experience'].publish(msg)

@@ -50,13 +50,39 @@ def follow(path: Path, offset: int) -> int:
         return offset
 
 
+def read_episodes(run: Path) -> list[dict]:
+    try:
+        with open(run / 'episodes.csv') as f:
+            return list(csv.DictReader(f))
+    except FileNotFoundError:
+        return []
+
+
+def time_to_success(rows: list[dict], levels=(0.9, 0.95), window: int = 100) -> dict:
+    """First point where the learner's last `window` RL episodes reached each success level.
+
+    These are the stochastic training episodes, so the figure is conservative: the deterministic
+    policy that the evaluation runs usually does better at the same point.
+    """
+    success = [float(r['success']) for r in rows]
+    reached = {}
+    for level in levels:
+        for k in range(window, len(rows) + 1):
+            if sum(success[k - window:k]) >= level * window - 1e-9:
+                reached[f'{level:g}'] = {'episode': k, 'env_steps': int(rows[k - 1]['env_steps']),
+                                         'minutes': round(float(rows[k - 1]['wall_s']) / 60, 2)}
+                break
+        else:
+            reached[f'{level:g}'] = None
+    return reached
+
+
 def plot(run: Path) -> Path | None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     import numpy as np
-    with open(run / 'episodes.csv') as f:
-        rows = list(csv.DictReader(f))
+    rows = read_episodes(run)
     if not rows:
         return None
     steps = np.array([int(r['env_steps']) for r in rows])
@@ -85,6 +111,10 @@ def main(argv=None) -> int:
     parser.add_argument('--task', default='lift')
     parser.add_argument('--reward-mode', default='dense')
     parser.add_argument('--steps', type=int, default=20000, help='RL primitives of the learner (default 20000)')
+    parser.add_argument('--minutes', type=float, default=0.0,
+                        help='wall-clock budget: stop the nodes after this many minutes (0 = none)')
+    parser.add_argument('--learner-params', action='append', default=[], metavar='YAML',
+                        help='a params file laid over the learner defaults (repeatable; later files win)')
     parser.add_argument('--max-length', type=int, default=150, help='cap L on the execution length')
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--no-evolver', action='store_true', help='evolution off: the MAPLE-like baseline')
@@ -110,7 +140,9 @@ def main(argv=None) -> int:
                                                        '-r', f'__ns:=/sim{k}'], logs)
             for k in range(1, n_sims + 1)]
     learner = start('learner', 'erlap_learner', 'learner_node',
-                    ['--params-file', str(CONFIG / 'erlap_learner/config/learner.yaml'), *common,
+                    ['--params-file', str(CONFIG / 'erlap_learner/config/learner.yaml'),
+                     *(a for path in args.learner_params for a in ('--params-file', str(Path(path).resolve()))),
+                     *common,
                      '-p', 'sim_namespace:=/sim1', '-p', f'run_dir:={run}', '-p', f'total_env_steps:={args.steps}',
                      '-p', f'seed:={args.seed}', '-p', f'replay_mode:={args.replay_mode}',
                      '-p', f'resume:={str(args.resume).lower()}'], logs)
@@ -131,6 +163,9 @@ def main(argv=None) -> int:
     try:
         while learner.poll() is None:
             time.sleep(1.0)
+            if args.minutes and time.monotonic() - t0 > 60 * args.minutes:
+                print(f'wall-clock budget of {args.minutes:g} min reached', flush=True)
+                break
             offset = follow(logs / 'learner.log', offset)
             dead = [n for n in nodes[1:] if n.poll() is not None]
             if dead:
@@ -155,10 +190,17 @@ def main(argv=None) -> int:
         return evaluate.returncode
     result = json.loads((run / 'evaluation.json').read_text())
     subprocess.run([str(ROOT / 'scripts' / 'audit_bag'), str(run / 'bag')])
+    reached = time_to_success(read_episodes(run))
+    (run / 'summary.json').write_text(json.dumps({'wall_minutes': round(wall / 60, 2), 'interrupted': interrupted,
+                                                  'evaluation': result, 'training_success_reached': reached},
+                                                 indent=2) + '\n')
+    milestones = ', '.join(f'{float(level):.0%} at {r["env_steps"]} steps / {r["minutes"]:.1f} min' if r
+                           else f'{float(level):.0%} not reached' for level, r in reached.items())
     print(f'\nsummary: {args.task} ({args.reward_mode}), {"ERLAP" if not args.no_evolver else "evolution off"}, '
           f'{result["env_steps"]} RL steps in {wall / 60:.1f} min{" (interrupted)" if interrupted else ""}\n'
           f'  evaluation success rate {100 * result["success_rate"]:.1f}% over {result["episodes"]} episodes, '
           f'return {result["return_mean"]:.3f} ± {result["return_std"]:.3f}\n'
+          f'  training success (last 100 RL episodes): {milestones}\n'
           f'  learning curve {curve}\n  experience audit {run / "bag" / "audit"}\n  run directory {run}')
     return 0
 

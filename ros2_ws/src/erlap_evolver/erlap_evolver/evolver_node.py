@@ -19,9 +19,9 @@ from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
-from erlap_learner.ros_env import (EXPERIENCE_QOS, EXPERIENCE_TOPIC, INSTANTIATE_SERVICE, POPULATION_TOPIC,
-                                   RL_SEQUENCES_TOPIC, SimClient, call_service, experience_to_msg, floats,
-                                   run_node)
+from erlap_learner.ros_env import (EXPERIENCE_QOS, EXPERIENCE_TOPIC, INSTANTIATE_SERVICE, LIVE_EXPERIENCE_QOS,
+                                   POPULATION_TOPIC, RL_SEQUENCES_TOPIC, STATUS_QOS, SimClient, call_service,
+                                   experience_to_msg, floats, run_node)
 from erlap_learner.learner import Experience
 from erlap_msgs.msg import PopulationSummary, PrimitiveResult, PrimitiveSequence, Transition
 from erlap_msgs.srv import InstantiatePrimitive
@@ -64,9 +64,10 @@ class EvolverNode(Node):
                              value['sim_namespace'], float(value['sim_timeout']), value['sim_interface'])
         self.instantiate_client = self.create_client(InstantiatePrimitive, INSTANTIATE_SERVICE)
         self.experience_pub = self.create_publisher(Transition, EXPERIENCE_TOPIC, EXPERIENCE_QOS)
-        self.summary_pub = self.create_publisher(PopulationSummary, POPULATION_TOPIC, 10)
+        self.summary_pub = self.create_publisher(PopulationSummary, POPULATION_TOPIC, STATUS_QOS)
         self.rl_sequences: deque[PrimitiveSequence] = deque()
-        self.create_subscription(PrimitiveSequence, RL_SEQUENCES_TOPIC, lambda m: self.rl_sequences.append(m), 100)
+        self.create_subscription(PrimitiveSequence, RL_SEQUENCES_TOPIC, lambda m: self.rl_sequences.append(m),
+                                 LIVE_EXPERIENCE_QOS)
         self.stop = threading.Event()
         self.populations: Populations | None = None
         self.task = value['task']

@@ -28,8 +28,9 @@ from rclpy.node import Node
 from . import checkpoint
 from .learner import EpisodeAborted, EpisodeRecord, Experience, Learner, LearnerConfig, RateMeter
 from .replay import SOURCES
-from .ros_env import (EXPERIENCE_QOS, EXPERIENCE_TOPIC, INSTANTIATE_SERVICE, RL_SEQUENCES_TOPIC, STATS_TOPIC,
-                      SimClient, experience_to_msg, floats, msg_to_experience, run_node, sequence_to_msg)
+from .ros_env import (EXPERIENCE_QOS, EXPERIENCE_TOPIC, INSTANTIATE_SERVICE, LIVE_EXPERIENCE_QOS, RL_SEQUENCES_TOPIC,
+                      STATS_TOPIC, STATUS_QOS, SimClient, experience_to_msg, floats, msg_to_experience, run_node,
+                      sequence_to_msg)
 from .sac import SACConfig
 
 EXTERNAL_SOURCES = ('p_s', 'p_d')
@@ -68,9 +69,9 @@ class LearnerNode(Node):
         self.sim = SimClient(self, value['session'], value['task'], value['reward_mode'], value['library'],
                              value['sim_namespace'], float(value['sim_timeout']), value['sim_interface'])
         self.experience_pub = self.create_publisher(Transition, EXPERIENCE_TOPIC, EXPERIENCE_QOS)
-        self.sequence_pub = self.create_publisher(PrimitiveSequence, RL_SEQUENCES_TOPIC, 100)
-        self.stats_pub = self.create_publisher(LearnerStats, STATS_TOPIC, 10)
-        self.create_subscription(Transition, EXPERIENCE_TOPIC, self.on_transition, EXPERIENCE_QOS)
+        self.sequence_pub = self.create_publisher(PrimitiveSequence, RL_SEQUENCES_TOPIC, EXPERIENCE_QOS)
+        self.stats_pub = self.create_publisher(LearnerStats, STATS_TOPIC, STATUS_QOS)
+        self.create_subscription(Transition, EXPERIENCE_TOPIC, self.on_transition, LIVE_EXPERIENCE_QOS)
         self.create_service(InstantiatePrimitive, INSTANTIATE_SERVICE, self.on_instantiate)
         self.learner: Learner | None = None
         self.stop = threading.Event()

@@ -20,13 +20,13 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from .bag import BagWriter, erlap_typestore
-from .ros_env import EXPERIENCE_QOS, EXPERIENCE_TOPIC, POPULATION_TOPIC, RL_SEQUENCES_TOPIC, STATS_TOPIC
+from .ros_env import EXPERIENCE_QOS, EXPERIENCE_TOPIC, POPULATION_TOPIC, RL_SEQUENCES_TOPIC, STATS_TOPIC, STATUS_QOS
 
 TOPICS = {  # topic -> (message class, QoS)
     EXPERIENCE_TOPIC: (Transition, EXPERIENCE_QOS),
     RL_SEQUENCES_TOPIC: (PrimitiveSequence, EXPERIENCE_QOS),
-    POPULATION_TOPIC: (PopulationSummary, 10),
-    STATS_TOPIC: (LearnerStats, 10),
+    POPULATION_TOPIC: (PopulationSummary, STATUS_QOS),
+    STATS_TOPIC: (LearnerStats, STATUS_QOS),
 }
 
 

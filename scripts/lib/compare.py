@@ -17,6 +17,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = {  # name -> (scripts/train options, share of the total steps the learner runs)
     'ERLAP': ([], 0.5),
@@ -42,6 +44,8 @@ def main(argv=None) -> int:
     parser.add_argument('--variants', default=','.join(VARIANTS))
     parser.add_argument('--max-length', type=int, default=150)
     parser.add_argument('--eval-episodes', type=int, default=100)
+    parser.add_argument('--learner-params', action='append', default=[], metavar='YAML',
+                        help='params file laid over the learner defaults in every run (see scripts/train)')
     parser.add_argument('--out', help='default: runs/compare-<task>-<reward mode>')
     args = parser.parse_args(argv)
     names = args.variants.split(',')
@@ -61,29 +65,43 @@ def main(argv=None) -> int:
                                         '--reward-mode', args.reward_mode, '--steps', str(int(args.steps * share)),
                                         '--seed', str(seed), '--max-length', str(args.max_length),
                                         '--eval-episodes', str(args.eval_episodes), '--run-dir', str(run),
+                                        *(a for path in args.learner_params for a in ('--learner-params', path)),
                                         *options])
                 if code != 0:
                     print(f'{name} seed {seed} failed (exit {code}); see {run}/logs', file=sys.stderr)
                     continue
-            results[name].append({'run': run, **json.loads((run / 'evaluation.json').read_text())})
+            summary = run / 'summary.json'
+            reached = json.loads(summary.read_text())['training_success_reached'] if summary.is_file() else {}
+            results[name].append({'run': run, 'share': share, 'reached': reached,
+                                  **json.loads((run / 'evaluation.json').read_text())})
     report(results, out, args)
     return 0
+
+
+def steps_to(runs: list[dict], level: str) -> str:
+    steps = [r['reached'][level]['env_steps'] / r['share'] for r in runs if r['reached'].get(level)]
+    if not steps:
+        return f'not reached (0/{len(runs)})'
+    return f'{np.mean(steps):,.0f} ({len(steps)}/{len(runs)})'
 
 
 def report(results: dict[str, list[dict]], out: Path, args) -> None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-    import numpy as np
 
     lines = [f'# {args.task} ({args.reward_mode}): {args.steps} total env steps per run, '
              f'{args.eval_episodes} evaluation episodes', '',
-             '| algorithm | success % (mean ± std) | seeds | return (mean) |', '|---|---|---|---|']
+             '| algorithm | success % (mean ± std) | seeds | return (mean) | total env steps to 90 % | to 95 % |',
+             '|---|---|---|---|---|---|']
     for name, runs in results.items():
         if runs:
             s = np.array([100 * r['success_rate'] for r in runs])
             ret = np.mean([r['return_mean'] for r in runs])
-            lines.append(f'| {name} | {s.mean():.1f} ± {s.std():.1f} | {len(runs)} | {ret:.3f} |')
+            lines.append(f'| {name} | {s.mean():.1f} ± {s.std():.1f} | {len(runs)} | {ret:.3f} | '
+                         f'{steps_to(runs, "0.9")} | {steps_to(runs, "0.95")} |')
+    lines += ['', 'Steps to a level: the first point where the last 100 RL (training, stochastic) episodes reached '
+              "it, in total env steps (the learner's steps ÷ its share), mean over the seeds that reached it."]
     (out / 'comparison.md').write_text('\n'.join(lines) + '\n')
     print('\n'.join(lines))
 

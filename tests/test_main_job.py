@@ -1,0 +1,95 @@
+"""The main job end to end on the tiny reach task: scripts/train stopped by Ctrl-C, and scripts/compare."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+
+from erlap_nodes import ROOT, load_checkpoint, wait_for
+
+SMALL_LEARNER = """\
+/**:
+  ros__parameters:
+    warmup_steps: 100
+    learning_starts: 100
+    checkpoint_every: 10
+    sac:
+      hidden: [64, 64]
+      batch_size: 64
+"""
+
+
+def small_learner(tmp_path):
+    path = tmp_path / 'small_learner.yaml'
+    path.write_text(SMALL_LEARNER)
+    return str(path)
+
+
+def episodes_logged(run) -> int:
+    try:
+        return max(0, len((run / 'episodes.csv').read_text().splitlines()) - 1)
+    except FileNotFoundError:
+        return 0
+
+
+def node_processes_of(run) -> list[str]:
+    out = subprocess.run(['pgrep', '-af', str(run)], capture_output=True, text=True).stdout
+    return [line for line in out.splitlines() if 'pgrep' not in line]
+
+
+def test_train_stopped_by_ctrl_c_saves_closes_evaluates_and_summarizes(tmp_path):
+    run = tmp_path / 'run'
+    log = open(tmp_path / 'train.log', 'w')
+    train = subprocess.Popen([sys.executable, str(ROOT / 'scripts/lib/train.py'), '--task', 'reach',
+                              '--steps', '100000', '--eval-episodes', '5', '--run-dir', str(run),
+                              '--learner-params', small_learner(tmp_path)], stdout=log, stderr=subprocess.STDOUT)
+    try:
+        wait_for(lambda: episodes_logged(run) >= 40, 240, '40 RL episodes')
+        train.send_signal(signal.SIGINT)                       # what Ctrl-C sends
+        assert train.wait(300) == 0, (tmp_path / 'train.log').read_text()[-3000:]
+    finally:
+        if train.poll() is None:
+            train.kill()
+    output = (tmp_path / 'train.log').read_text()
+    assert 'summary: reach (dense), ERLAP' in output and '(interrupted)' in output
+    assert 'evaluation success rate' in output and 'training success (last 100 RL episodes)' in output
+
+    state = load_checkpoint(run)                                # the final checkpoint, written on SIGINT
+    counters = state['counters']
+    assert counters['updates'] > 0 and counters['episodes'] >= 40
+    assert (run / 'bag/metadata.yaml').is_file()               # closed, not left for repair_bag
+    audit = json.loads((run / 'bag/audit/summary.json').read_text())
+    # every RL transition the learner counted reached the bag; the evolver's ran too
+    by_source = audit['by_source']
+    assert by_source['rl'] == counters['env_steps']
+    assert by_source.get('p_s', 0) + by_source.get('p_d', 0) > 0
+    evaluation = json.loads((run / 'evaluation.json').read_text())
+    assert evaluation['episodes'] == 5 and evaluation['env_steps'] == counters['env_steps']
+    summary = json.loads((run / 'summary.json').read_text())
+    assert summary['interrupted'] and set(summary['training_success_reached']) == {'0.9', '0.95'}
+    for name in ('config.json', 'learning_curve.png', 'evaluation.csv', 'populations.json', 'logs/learner.log'):
+        assert (run / name).is_file(), name
+    time.sleep(1.0)
+    assert not node_processes_of(run), 'nodes outlived scripts/train'
+
+
+def test_compare_runs_the_variants_at_equal_env_steps_and_reports(tmp_path):
+    out = tmp_path / 'compare'
+    done = subprocess.run([sys.executable, str(ROOT / 'scripts/lib/compare.py'), '--task', 'reach', '--steps', '400',
+                           '--seeds', '1', '--variants', 'ERLAP,MAPLE', '--eval-episodes', '5', '--out', str(out),
+                           '--learner-params', small_learner(tmp_path)],
+                          capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    table = (out / 'comparison.md').read_text()
+    assert '| ERLAP |' in table and '| MAPLE |' in table
+    assert (out / 'curves.png').is_file() and (out / 'proportion.png').is_file()
+    erlap, maple = (json.loads((out / f'{name}-seed0/bag/audit/summary.json').read_text())
+                    for name in ('ERLAP', 'MAPLE'))
+    # equal budgets: ERLAP's learner ran half of the steps, its evolver the rest; MAPLE's learner all of them
+    evolved = {name: a['by_source'].get('p_s', 0) + a['by_source'].get('p_d', 0) for name, a in
+               (('ERLAP', erlap), ('MAPLE', maple))}
+    assert 200 <= erlap['by_source']['rl'] < 300 and evolved['ERLAP'] > 0
+    assert maple['by_source']['rl'] >= 400 and evolved['MAPLE'] == 0

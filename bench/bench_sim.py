@@ -8,7 +8,9 @@
   trajectories, so contacts and motion cost the same; only the Python controller is missing);
 * primitive executions/s through PrimitiveEnv (the same random reaches for every path);
 * the same through the sim node, another process, from this one: the ExecutePrimitive action and the
-  StepPrimitive service.
+  StepPrimitive service;
+* the floor of any service path: the median round trip of a call that does nothing (the sim node's own
+  get_parameters), and the ceiling it leaves, 1 / (1 / core + round trip).
 """
 
 from __future__ import annotations
@@ -117,6 +119,19 @@ def ros_rates(client, task: str, params) -> tuple[float, float]:
             primitives_per_second(do_reset, via_service, params))
 
 
+def round_trip_seconds(client, calls: int = 600) -> float:
+    """Median time of a get_parameters call to the sim node: rclpy's cost of a service call on both
+    sides with no work in it."""
+    from rcl_interfaces.srv import GetParameters
+    ping = client.service(GetParameters, '/sim/get_parameters')
+    times = []
+    for _ in range(calls):
+        start = time.perf_counter()
+        client.call(ping, GetParameters.Request(names=['task']))
+        times.append(time.perf_counter() - start)
+    return float(np.median(times[calls // 6:]))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--primitives', type=int, default=140, help='primitives per path and task')
@@ -131,18 +146,19 @@ def main() -> None:
     client = RosClient('bench_sim')
     try:
         print(f'{"task":<11} {"mj_step/s":>9} {"bound":>7} {"motion":>7} {"core":>7} {"core/bound":>10} '
-              f'{"core/motion":>11} {"action":>7} {"action/core":>11} {"service":>7} {"service/core":>12}'
-              '   (rates in primitives/s)')
+              f'{"core/motion":>11} {"action":>7} {"action/core":>11} {"service":>7} {"service/core":>12} '
+              f'{"ceiling":>7} {"ceiling/core":>12}   (rates in primitives/s)')
         for task in args.tasks.split(','):
             params = reaches(args.primitives)
             raw = raw_steps_per_second(task)
             motion = motion_bound(task, params)
             core = core_rate(task, params)
             action, service = ros_rates(client, task, params)
+            ceiling = 1.0 / (1.0 / core + round_trip_seconds(client))
             bound = raw / SUBSTEPS_PER_REACH
             print(f'{task:<11} {raw:>9.0f} {bound:>7.1f} {motion:>7.1f} {core:>7.1f} {core / bound:>10.2f} '
                   f'{core / motion:>11.2f} {action:>7.1f} {action / core:>11.2f} {service:>7.1f} '
-                  f'{service / core:>12.2f}', flush=True)
+                  f'{service / core:>12.2f} {ceiling:>7.1f} {ceiling / core:>12.2f}', flush=True)
     finally:
         client.close()
         sim.terminate()

@@ -41,10 +41,10 @@ def main(argv=None) -> int:
     torch.set_num_threads(1)
     try:
         state = checkpoint.load(args.checkpoint)
-    except (FileNotFoundError, RuntimeError) as err:
+        agent, info = agent_from_checkpoint(state)
+    except (FileNotFoundError, RuntimeError, ValueError) as err:
         print(f'evaluate: cannot read {args.checkpoint}: {err}', file=sys.stderr)
         return 1
-    agent, info = agent_from_checkpoint(state)
     meta = dict(state['meta'], task=args.task or info.task, reward_mode=args.reward_mode or info.reward_mode)
     env = EmbeddedEnv(meta['task'], meta['reward_mode'], info.library, info.max_execution_length)
     if env.info.space != info.space or env.info.obs_dim != info.obs_dim:

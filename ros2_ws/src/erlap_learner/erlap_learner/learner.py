@@ -321,6 +321,10 @@ class Learner:
             raise ValueError(f'checkpoint is for task {meta["task"]!r} ({meta["library"]}, obs {meta["obs_dim"]}, '
                              f'types {meta["types"]}), not {self.info.task!r} ({self.info.library}, obs '
                              f'{self.info.obs_dim}, types {list(self.info.space.types)})')
+        saved_hidden, hidden = list(state['sac_config']['hidden']), list(self.sac_config.hidden)
+        if saved_hidden != hidden:
+            raise ValueError(f'the checkpoint has hidden layers {saved_hidden}, this learner {hidden}: '
+                             f'resume with sac.hidden {saved_hidden}')
         with self.lock:
             self.config.seed = state['config']['seed']      # episode seeds and ids continue the saved run
             self.agent.load_state_dict(state['agent'])

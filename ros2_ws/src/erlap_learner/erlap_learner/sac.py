@@ -231,6 +231,9 @@ class HierarchicalSAC:
         }
 
     def load_state_dict(self, state: dict) -> None:
+        missing = sorted(set(self.state_dict()) - set(state))
+        if missing:       # e.g. obs_normalizer, added on 2026-12-12
+            raise ValueError(f'the checkpoint was written by an older learner: it has no {", ".join(missing)}')
         self.obs_normalizer.load_state_dict(state['obs_normalizer'])
         self.task_net.load_state_dict(state['task_net'])
         self.param_nets.load_state_dict(state['param_nets'])

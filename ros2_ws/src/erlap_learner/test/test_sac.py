@@ -210,6 +210,17 @@ def test_loading_a_checkpoint_of_another_task_is_refused():
         other.load_state_dict(learner.state_dict())
 
 
+def test_checkpoints_of_other_networks_or_older_learners_are_refused_clearly():
+    learner = filled_learner()
+    wider = Learner(learner.info, LearnerConfig(buffer_size=8), SACConfig(hidden=(16,)))
+    with pytest.raises(ValueError, match=r'hidden layers \[8\], this learner \[16\]'):
+        wider.load_state_dict(learner.state_dict())
+    old = learner.state_dict()
+    del old['agent']['obs_normalizer']            # what checkpoints before observation standardization hold
+    with pytest.raises(ValueError, match='older learner: it has no obs_normalizer'):
+        filled_learner(seed=1).load_state_dict(old)
+
+
 def test_bfloat16_hidden_layers_agree_with_float32_and_train():
     # same weights, two precisions: the bf16 products are rounded, not wrong, and gradients still flow
     exact = HierarchicalSAC(OBS_DIM, SPACE, SACConfig(hidden=(32, 32)), seed=5)

@@ -3,7 +3,9 @@
   scripts/render --task stack --seed 3 --out runs/render-stack            # the task's scripted oracle
   scripts/render --task lift --sequence seq.json --out runs/render-lift    # [[type, [params...]], ...]
 
-One frame per control step (20 Hz); frames are written as frame_NNNN.png next to episode.mp4.
+One frame per control step (20 Hz); frames are written as frame_NNNN.png next to episode.mp4, and the
+executed primitives as sequence.json (the --sequence format). A checkpointed policy renders through
+erlap_learner (`scripts/render --checkpoint ...`).
 """
 
 from __future__ import annotations
@@ -44,6 +46,8 @@ def render_episode(env: PrimitiveEnv, seed: int, policy: Policy | None, out: Pat
     for i, frame in enumerate(frames):
         imageio.imwrite(out / f'frame_{i:04d}.png', frame)
     imageio.mimwrite(out / 'episode.mp4', frames, fps=20, macro_block_size=1)
+    sequence = [[int(ptype), np.asarray(params, float).tolist()] for ptype, params in executed]
+    (out / 'sequence.json').write_text(json.dumps(sequence) + '\n')
     return {'frames': len(frames), 'primitives': len(executed), 'return': total, 'success': success}
 
 

@@ -40,6 +40,17 @@ def node_processes_of(run) -> list[str]:
     return [line for line in out.splitlines() if 'pgrep' not in line]
 
 
+def test_time_to_success_is_the_first_window_at_the_level():
+    from train import time_to_success
+    # 150 failures, then successes: the last 100 episodes hold 90 successes first at episode 240
+    rows = [{'success': str(int(k >= 150)), 'env_steps': str(10 * (k + 1)), 'wall_s': str(6.0 * (k + 1))}
+            for k in range(300)]
+    reached = time_to_success(rows)
+    assert reached['0.9'] == {'episode': 240, 'env_steps': 2400, 'minutes': 24.0}
+    assert reached['0.95']['episode'] == 245
+    assert time_to_success(rows[:200]) == {'0.9': None, '0.95': None}
+
+
 def test_train_stopped_by_ctrl_c_saves_closes_evaluates_and_summarizes(tmp_path):
     run = tmp_path / 'run'
     log = open(tmp_path / 'train.log', 'w')

@@ -38,9 +38,11 @@ class LoopSAC:
         self.targets.load_state_dict(self.critics.state_dict())
         self.log_alpha_t = torch.zeros((), requires_grad=True)
         self.log_alpha_p = torch.zeros((), requires_grad=True)
-        self.actor_opt = torch.optim.Adam([*self.task_net.parameters(), *self.param_nets.parameters()], 3e-4)
-        self.critic_opt = torch.optim.Adam(self.critics.parameters(), 3e-4)
-        self.alpha_opt = torch.optim.Adam([self.log_alpha_t, self.log_alpha_p], 3e-4)
+        # the same optimizer as HierarchicalSAC's (fused Adam), so the two differ only in the type loop
+        self.actor_opt = torch.optim.Adam([*self.task_net.parameters(), *self.param_nets.parameters()], 3e-4,
+                                          fused=True)
+        self.critic_opt = torch.optim.Adam(self.critics.parameters(), 3e-4, fused=True)
+        self.alpha_opt = torch.optim.Adam([self.log_alpha_t, self.log_alpha_p], 3e-4, fused=True)
 
     def sample(self, a: int, obs):
         mean, log_std = self.param_nets[a](obs).chunk(2, -1)

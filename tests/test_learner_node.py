@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from erlap_nodes import ROOT, load_checkpoint, start_learner, start_sim, wait_exit
+from erlap_nodes import ROOT, load_checkpoint, start_learner, start_sim, wait_exit, wait_for
 
 
 def test_learner_learns_reach_through_the_real_sim(launch, tmp_path):
@@ -82,9 +82,10 @@ def test_learner_publishes_serves_instantiation_and_resumes_exactly(launch, ros,
     with open(run / 'episodes.csv') as f:
         episodes = [int(row['episode']) for row in csv.DictReader(f)]
     assert episodes == list(range(1, second['episodes'] + 1))
-    time.sleep(1.0)
-    # the resumed learner's transitions all arrived (its writer keeps them for a reader that matches
-    # late) and no episode id was reused
+    # the resumed learner's transitions all arrive (its writer keeps them for a reader that matches
+    # late), none twice, and no episode id was reused
+    wait_for(lambda: len(experience) >= second['env_steps'] and len(sequences) >= second['episodes'], 30,
+             "the resumed learner's transitions and sequences")
     assert len(experience) == second['env_steps'] and len(sequences) == second['episodes']
     assert len({t.episode_id for t in experience}) == second['episodes']
 

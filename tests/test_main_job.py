@@ -53,17 +53,17 @@ def test_time_to_success_is_the_first_window_at_the_level():
 
 def test_train_stopped_by_ctrl_c_saves_closes_evaluates_and_summarizes(tmp_path):
     run = tmp_path / 'run'
-    log = open(tmp_path / 'train.log', 'w')
-    train = subprocess.Popen([sys.executable, str(ROOT / 'scripts/lib/train.py'), '--task', 'reach',
-                              '--steps', '100000', '--eval-episodes', '5', '--run-dir', str(run),
-                              '--learner-params', small_learner(tmp_path)], stdout=log, stderr=subprocess.STDOUT)
-    try:
-        wait_for(lambda: episodes_logged(run) >= 40, 240, '40 RL episodes')
-        train.send_signal(signal.SIGINT)                       # what Ctrl-C sends
-        assert train.wait(300) == 0, (tmp_path / 'train.log').read_text()[-3000:]
-    finally:
-        if train.poll() is None:
-            train.kill()
+    with open(tmp_path / 'train.log', 'w') as log:
+        train = subprocess.Popen([sys.executable, str(ROOT / 'scripts/lib/train.py'), '--task', 'reach',
+                                  '--steps', '100000', '--eval-episodes', '5', '--run-dir', str(run),
+                                  '--learner-params', small_learner(tmp_path)], stdout=log, stderr=subprocess.STDOUT)
+        try:
+            wait_for(lambda: episodes_logged(run) >= 40, 240, '40 RL episodes')
+            train.send_signal(signal.SIGINT)                   # what Ctrl-C sends
+            assert train.wait(300) == 0, (tmp_path / 'train.log').read_text()[-3000:]
+        finally:
+            if train.poll() is None:
+                train.kill()
     output = (tmp_path / 'train.log').read_text()
     assert 'summary: reach (dense), ERLAP' in output and '(interrupted)' in output
     assert 'evaluation success rate' in output and 'training success (last 100 RL episodes)' in output

@@ -61,3 +61,11 @@ def test_evolver_executes_rl_and_evolved_sequences_into_the_learners_buffer(laun
     while 'reloaded populations' not in evolver.log() and time.monotonic() < deadline:
         time.sleep(0.5)
     assert f'|P_s| {len(saved["success"])}' in evolver.log(), evolver.log()[-2000:]
+
+
+def test_an_unknown_placement_is_refused_with_a_clear_message(launch, tmp_path):
+    evolver = launch('erlap_evolver', 'evolver_node', '--ros-args', '-p', 'task:=reach',
+                     '-p', f'state_path:={tmp_path}/populations.json', '-p', 'placement:=somewhere')
+    assert wait_exit(evolver, 60) == 2
+    assert "placement must be one of ['fresh', 'own'], not 'somewhere'" in evolver.log()
+    assert 'Traceback' not in evolver.log()

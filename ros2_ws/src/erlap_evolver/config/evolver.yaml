@@ -14,6 +14,8 @@
     deterministic_instantiation: false
     sim_timeout: 10.0
     sim_interface: service     # service (step_primitive, the fast path) | action (execute_primitive)
+    placement: fresh           # fresh: every execution on a new placement (the fitness EMA then averages
+                               # over scenes); own: always the placement the individual came from
     seed: 0
     success_size: 10                  # |P_s|
     development_size: 40              # |P_d|

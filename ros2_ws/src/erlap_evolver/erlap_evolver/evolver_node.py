@@ -31,6 +31,9 @@ from .operators import Gene, Library, OperatorConfig
 from .population import DEVELOPMENT, SUCCESS, EvolverConfig, Individual, Populations
 
 
+PLACEMENTS = ('fresh', 'own')
+
+
 class EvolverNode(Node):
     def __init__(self):
         super().__init__('evolver')
@@ -49,6 +52,9 @@ class EvolverNode(Node):
         self.declare_parameter('deterministic_instantiation', False)   # mean instead of sampled params
         self.declare_parameter('sim_timeout', 10.0)
         self.declare_parameter('sim_interface', 'service')   # service (step_primitive) | action (execute_primitive)
+        # where an individual runs: 'fresh' = a new placement every execution (the environment's initial-
+        # state distribution, so the fitness averages over scenes); 'own' = the placement it came from
+        self.declare_parameter('placement', 'fresh')
         for f in fields(EvolverConfig):
             if f.name != 'operators':
                 self.declare_parameter(f.name, f.default)
@@ -56,6 +62,8 @@ class EvolverNode(Node):
             self.declare_parameter(f.name, f.default)
         value = {name: p.value for name, p in self.get_parameters_by_prefix('').items()}
         self.value = value
+        if value['placement'] not in PLACEMENTS:
+            raise ValueError(f'placement must be one of {list(PLACEMENTS)}, not {value["placement"]!r}')
         self.config = EvolverConfig.from_dict(value)
         self.state_path = Path(value['state_path'])
         self.rng = np.random.default_rng(self.config.seed + 1)
@@ -125,7 +133,7 @@ class EvolverNode(Node):
     def execute(self, ind: Individual, source: str) -> tuple[float, bool, list[Gene]] | None:
         """Run an individual in the evolver's session; publish each transition. Returns (f, success, genes as
         executed), or None if it could not finish (stop requested, sim gone)."""
-        obs, _ = self.sim.reset(ind.seed)
+        obs, _ = self.sim.reset(ind.seed if self.value['placement'] == 'own' else -1)    # -1: a new placement
         self.execution_count += 1
         episode = f'{ind.id}#{self.execution_count}'     # one id per execution attempt
         executed: list[Gene] = []

@@ -31,7 +31,7 @@ class Individual:
     genes: list[Gene]
     fitness: float
     origin: str                 # rl | crossover | mutation_replace | mutation_delete | mutation_add | mutation_gauss
-    seed: int                   # placement seed it is executed on
+    seed: int                   # placement it came from (and runs on with placement "own")
     samples: int = 0            # n_i: executions since it entered its population
     success: bool = False       # the last execution reached the goal
 

@@ -8,7 +8,7 @@ import subprocess
 import sys
 import time
 
-from erlap_nodes import ROOT, load_checkpoint, wait_for
+from erlap_nodes import ROOT, load_checkpoint, start_sim, wait_for
 
 SMALL_LEARNER = """\
 /**:
@@ -104,3 +104,13 @@ def test_compare_runs_the_variants_at_equal_env_steps_and_reports(tmp_path):
                (('ERLAP', erlap), ('MAPLE', maple))}
     assert 200 <= erlap['by_source']['rl'] < 300 and evolved['ERLAP'] > 0
     assert maple['by_source']['rl'] >= 400 and evolved['MAPLE'] == 0
+
+
+def test_train_refuses_a_domain_where_another_run_is(launch, tmp_path):
+    sim = start_sim(launch, '-r', '__ns:=/sim1')           # what a running scripts/train has on the domain
+    wait_for(lambda: 'sim ready' in sim.log(), 60, 'the sim node')
+    done = subprocess.run([sys.executable, str(ROOT / 'scripts/lib/train.py'), '--task', 'reach', '--run-dir',
+                           str(tmp_path / 'run')], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2, done.stdout[-2000:]
+    assert 'another ERLAP run is on ROS domain' in done.stderr and '/sim1/sim' in done.stderr
+    assert not (tmp_path / 'run').exists()                   # nothing started, nothing written

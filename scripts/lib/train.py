@@ -50,6 +50,24 @@ def follow(path: Path, offset: int) -> int:
         return offset
 
 
+ERLAP_NODES = ('sim', 'learner', 'evolver', 'recorder')
+
+
+def erlap_nodes_running(discovery_s: float = 1.5) -> list[str]:
+    """ERLAP nodes already on this ROS domain: a second run there would share their topics and sessions."""
+    import rclpy
+    rclpy.init()
+    try:
+        probe = rclpy.create_node('erlap_train_probe')
+        time.sleep(discovery_s)                      # DDS discovery runs in the background
+        found = sorted(f'{ns.rstrip("/")}/{name}' for name, ns in probe.get_node_names_and_namespaces()
+                       if name in ERLAP_NODES)
+        probe.destroy_node()
+        return found
+    finally:
+        rclpy.shutdown()
+
+
 def read_episodes(run: Path) -> list[dict]:
     try:
         with open(run / 'episodes.csv') as f:
@@ -126,6 +144,13 @@ def main(argv=None) -> int:
     parser.add_argument('--run-dir', help='default: runs/<task>-<reward mode>-<time>')
     parser.add_argument('--resume', action='store_true', help='continue the run in --run-dir')
     args = parser.parse_args(argv)
+    running = erlap_nodes_running()
+    if running:
+        domain = os.environ.get('ROS_DOMAIN_ID', '0')
+        print(f'another ERLAP run is on ROS domain {domain} ({", ".join(running)}): this one would share its '
+              f'topics. Stop it, or give this run a domain of its own: ROS_DOMAIN_ID=<1-101> scripts/train ...',
+              file=sys.stderr)
+        return 2
 
     run = Path(args.run_dir or ROOT / 'runs' / f'{args.task}-{args.reward_mode}-{time.strftime("%Y%m%d-%H%M%S")}')
     logs = run / 'logs'

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import signal
 import subprocess
-import time
 
 import pytest
 
@@ -40,6 +39,15 @@ def wait_for_recorder(pubs):
     wait_for(lambda: all(p.get_subscription_count() > 0 for p in pubs.values()), what='the recorder to subscribe')
 
 
+def flushed_messages(bag) -> int:
+    """Messages in whole chunks of the bag being written: what a kill -9 would leave."""
+    from erlap_learner.bag import complete_records
+    try:
+        return len(complete_records(bag)[2])
+    except FileNotFoundError:
+        return 0
+
+
 def test_recorded_bag_reads_back_with_rosbags_and_mcap_ros2(launch, ros, tmp_path):
     from erlap_msgs.msg import PopulationSummary, Primitive, PrimitiveSequence
     bag = tmp_path / 'bag'
@@ -58,7 +66,7 @@ def test_recorded_bag_reads_back_with_rosbags_and_mcap_ros2(launch, ros, tmp_pat
     pubs['/erlap/rl_sequences'].publish(sequence)
     pubs['/erlap/population'].publish(PopulationSummary(success_size=3, success_best=1.5,
                                                         success_origins=['rl', 'crossover', 'rl']))
-    time.sleep(2.0)
+    wait_for(lambda: flushed_messages(bag) >= len(sent) + 2, 60, 'everything received and flushed')
     assert recorder.stop(signal.SIGINT) == 0, recorder.log()
     assert (bag / 'metadata.yaml').is_file()
 
@@ -108,7 +116,7 @@ def test_killed_recorder_leaves_a_bag_that_repair_restores(launch, ros, tmp_path
     sent = list(transitions(2000))
     for msg in sent:
         pubs['/erlap/experience'].publish(msg)
-    time.sleep(2.0)                                          # received and flushed
+    wait_for(lambda: flushed_messages(bag) >= len(sent), 60, 'all of them received and flushed')
     recorder.stop(signal.SIGKILL)
     assert not (bag / 'metadata.yaml').exists()              # what a kill -9 leaves
     repaired = subprocess.run([str(ROOT / 'scripts/repair_bag'), str(bag)], capture_output=True, text=True,

@@ -83,15 +83,13 @@ class BagWriter:
         self.writer.close()
 
 
-def repair(bag: str | os.PathLike, typestore: Typestore | None = None) -> int:
-    """Rebuild a bag from the complete records of its .mcap (schemas, channels, messages of whole
-    chunks) and write a fresh metadata.yaml. The original file is kept as ``<name>.mcap.damaged``.
-    Returns the number of messages recovered."""
+def complete_records(bag: str | os.PathLike) -> tuple[dict, dict, list]:
+    """The schemas, channels and messages of whole chunks in a bag's .mcap files: what survives if the
+    writer dies now (the files may still be growing)."""
     from mcap.records import Channel, Chunk, Message, Schema
     from mcap.stream_reader import StreamReader, breakup_chunk
 
-    bag = Path(bag)
-    files = sorted(bag.glob('*.mcap'))
+    files = sorted(Path(bag).glob('*.mcap'))
     if not files:
         raise FileNotFoundError(f'no .mcap file in {bag}')
     schemas, channels, messages = {}, {}, []
@@ -115,6 +113,16 @@ def repair(bag: str | os.PathLike, typestore: Typestore | None = None) -> int:
                         take(record)
             except Exception:      # noqa: BLE001 - a torn last record (any parse error) ends the scan
                 pass
+    return schemas, channels, messages
+
+
+def repair(bag: str | os.PathLike, typestore: Typestore | None = None) -> int:
+    """Rebuild a bag from the complete records of its .mcap (schemas, channels, messages of whole
+    chunks) and write a fresh metadata.yaml. The original file is kept as ``<name>.mcap.damaged``.
+    Returns the number of messages recovered."""
+    bag = Path(bag)
+    files = sorted(bag.glob('*.mcap'))
+    schemas, channels, messages = complete_records(bag)
     damaged = bag / 'damaged'
     damaged.mkdir(exist_ok=True)
     for path in files:

@@ -12,6 +12,7 @@ import torch
 ROOT = Path(__file__).resolve().parents[1]
 
 LEARNER_YAML = str(ROOT / 'ros2_ws/src/erlap_learner/config/learner.yaml')
+EVOLVER_YAML = str(ROOT / 'ros2_ws/src/erlap_evolver/config/evolver.yaml')
 SMALL = ['-p', 'sac.hidden:=[128,128]', '-p', 'sac.batch_size:=128', '-p', 'warmup_steps:=200',
          '-p', 'learning_starts:=200']
 
@@ -25,6 +26,11 @@ def start_sim(launch, *extra, cap=60):
 def start_learner(launch, run_dir, *extra):
     return launch('erlap_learner', 'learner_node', '--ros-args', '--params-file', LEARNER_YAML,
                   '-p', 'task:=reach', '-p', f'run_dir:={run_dir}', '-p', 'progress_period:=2.0', *SMALL, *extra)
+
+
+def start_evolver(launch, state_path, *extra):
+    return launch('erlap_evolver', 'evolver_node', '--ros-args', '--params-file', EVOLVER_YAML,
+                  '-p', 'task:=reach', '-p', f'state_path:={state_path}', *extra)
 
 
 def wait_for(predicate, timeout=30.0, what='condition'):

@@ -7,9 +7,7 @@ import time
 
 import torch
 
-from erlap_nodes import ROOT, start_learner, start_sim, wait_exit
-
-EVOLVER_YAML = str(ROOT / 'ros2_ws/src/erlap_evolver/config/evolver.yaml')
+from erlap_nodes import start_evolver, start_learner, start_sim, wait_exit
 
 
 def test_evolver_executes_rl_and_evolved_sequences_into_the_learners_buffer(launch, ros, tmp_path):
@@ -21,9 +19,8 @@ def test_evolver_executes_rl_and_evolved_sequences_into_the_learners_buffer(laun
     ros.node.create_subscription(PopulationSummary, '/erlap/population', summaries.append, 10)
     run = tmp_path / 'run'
     start_sim(launch)
-    evolver = launch('erlap_evolver', 'evolver_node', '--ros-args', '--params-file', EVOLVER_YAML,
-                     '-p', 'task:=reach', '-p', f'state_path:={run}/populations.json', '-p', 'evolve_every:=3',
-                     '-p', 'summary_period:=1.0', '-p', 'save_every:=5')
+    evolver = start_evolver(launch, run / 'populations.json', '-p', 'evolve_every:=3', '-p', 'summary_period:=1.0',
+                            '-p', 'save_every:=5')
     learner = start_learner(launch, run, '-p', 'total_env_steps:=1200')
     assert wait_exit(learner, 400) == 0, learner.log()[-3000:]
     time.sleep(2.0)
@@ -55,8 +52,7 @@ def test_evolver_executes_rl_and_evolved_sequences_into_the_learners_buffer(laun
     assert evolver.stop() == 0
     saved = json.loads((run / 'populations.json').read_text())
     assert len(saved['success']) == last.success_size
-    evolver = launch('erlap_evolver', 'evolver_node', '--ros-args', '--params-file', EVOLVER_YAML,
-                     '-p', 'task:=reach', '-p', f'state_path:={run}/populations.json')
+    evolver = start_evolver(launch, run / 'populations.json')
     deadline = time.monotonic() + 30
     while 'reloaded populations' not in evolver.log() and time.monotonic() < deadline:
         time.sleep(0.5)
@@ -64,8 +60,7 @@ def test_evolver_executes_rl_and_evolved_sequences_into_the_learners_buffer(laun
 
 
 def test_an_unknown_placement_is_refused_with_a_clear_message(launch, tmp_path):
-    evolver = launch('erlap_evolver', 'evolver_node', '--ros-args', '-p', 'task:=reach',
-                     '-p', f'state_path:={tmp_path}/populations.json', '-p', 'placement:=somewhere')
+    evolver = start_evolver(launch, tmp_path / 'populations.json', '-p', 'placement:=somewhere')
     assert wait_exit(evolver, 60) == 2
     assert "placement must be one of ['fresh', 'own'], not 'somewhere'" in evolver.log()
     assert 'Traceback' not in evolver.log()

@@ -7,9 +7,7 @@ import time
 
 import torch
 
-from erlap_nodes import ROOT, load_checkpoint, start_learner, start_sim, wait_exit, wait_for
-
-EVOLVER_YAML = str(ROOT / 'ros2_ws/src/erlap_evolver/config/evolver.yaml')
+from erlap_nodes import load_checkpoint, start_evolver, start_learner, start_sim, wait_exit, wait_for
 
 
 def progress_steps(node) -> int:
@@ -20,9 +18,7 @@ def progress_steps(node) -> int:
 def test_sim_killed_mid_training_and_restarted(launch, tmp_path):
     run = tmp_path / 'run'
     sim = start_sim(launch)
-    evolver = launch('erlap_evolver', 'evolver_node', '--ros-args', '--params-file', EVOLVER_YAML,
-                     '-p', 'task:=reach', '-p', f'state_path:={run}/populations.json', '-p', 'evolve_every:=3',
-                     '-p', 'sim_timeout:=5.0')
+    evolver = start_evolver(launch, run / 'populations.json', '-p', 'evolve_every:=3', '-p', 'sim_timeout:=5.0')
     learner = start_learner(launch, run, '-p', 'total_env_steps:=900', '-p', 'progress_period:=1.0',
                             '-p', 'sim_timeout:=5.0')
     wait_for(lambda: progress_steps(learner) >= 250, 180, 'training to start')

@@ -61,7 +61,8 @@ def test_learner_publishes_serves_instantiation_and_resumes_exactly(launch, ros,
     assert wait_exit(learner, 300) == 0, learner.log()[-3000:]
     first = load_checkpoint(run)['counters']
     assert first['env_steps'] >= 400
-    time.sleep(1.0)
+    wait_for(lambda: len(experience) >= first['env_steps'] and len(sequences) >= first['episodes'], 30,
+             "the learner's transitions and sequences")
     # every transition and every episode was published, with consistent fields
     assert len(experience) == first['env_steps'] and all(t.source == 'rl' for t in experience)
     assert len(sequences) == first['episodes']

@@ -15,7 +15,7 @@ from pathlib import Path
 import torch
 
 from . import checkpoint
-from .learner import agent_from_checkpoint
+from .learner import EmbeddedEnv, agent_from_checkpoint
 
 
 def main(argv=None) -> int:
@@ -32,10 +32,8 @@ def main(argv=None) -> int:
     except (FileNotFoundError, RuntimeError, ValueError) as err:
         print(f'render: cannot read {args.checkpoint}: {err}', file=sys.stderr)
         return 1
-    from erlap_sim.env import EnvConfig, PrimitiveEnv     # the sim core, in this process
     from erlap_sim.render import render_episode
-    env = PrimitiveEnv(EnvConfig(task=info.task, reward_mode=info.reward_mode, library=info.library,
-                                 max_execution_length=info.max_execution_length))
+    env = EmbeddedEnv(info.task, info.reward_mode, info.library, info.max_execution_length).env
 
     def policy(env, _first_observation):
         while True:                 # closed loop: run_episode stops it when the episode ends

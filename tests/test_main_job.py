@@ -51,6 +51,16 @@ def test_time_to_success_is_the_first_window_at_the_level():
     assert time_to_success(rows[:200]) == {'0.9': None, '0.95': None}
 
 
+def test_compare_reports_total_steps_and_minutes_over_the_seeds_that_reached():
+    from compare import steps_to
+    # ERLAP's learner runs half of the total steps: 10,000 learner steps are 20,000 total env steps
+    erlap = [{'share': 0.5, 'reached': {'0.9': {'env_steps': 10_000, 'minutes': 12.0}}},
+             {'share': 0.5, 'reached': {'0.9': {'env_steps': 12_000, 'minutes': 14.0}}},
+             {'share': 0.5, 'reached': {'0.9': None}}]
+    assert steps_to(erlap, '0.9') == '22,000 ± 2,000 steps, 13.0 ± 1.0 min (2/3)'
+    assert steps_to(erlap, '0.95') == 'not reached (0/3)'
+
+
 def test_train_stopped_by_ctrl_c_saves_closes_evaluates_and_summarizes(tmp_path):
     run = tmp_path / 'run'
     with open(tmp_path / 'train.log', 'w') as log:

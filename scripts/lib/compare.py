@@ -79,10 +79,16 @@ def main(argv=None) -> int:
 
 
 def steps_to(runs: list[dict], level: str) -> str:
-    steps = [r['reached'][level]['env_steps'] / r['share'] for r in runs if r['reached'].get(level)]
-    if not steps:
+    """Total env steps and wall-clock minutes at which the runs' training success first reached ``level``:
+    mean ± std over the seeds that reached it, and how many did."""
+    reached = [r['reached'][level] for r in runs if r['reached'].get(level)]
+    if not reached:
         return f'not reached (0/{len(runs)})'
-    return f'{np.mean(steps):,.0f} ({len(steps)}/{len(runs)})'
+    shares = [r['share'] for r in runs if r['reached'].get(level)]
+    steps = np.array([x['env_steps'] / share for x, share in zip(reached, shares)])
+    minutes = np.array([x['minutes'] for x in reached])
+    return (f'{steps.mean():,.0f} ± {steps.std():,.0f} steps, {minutes.mean():.1f} ± {minutes.std():.1f} min '
+            f'({len(reached)}/{len(runs)})')
 
 
 def report(results: dict[str, list[dict]], out: Path, args) -> None:
@@ -100,8 +106,9 @@ def report(results: dict[str, list[dict]], out: Path, args) -> None:
             ret = np.mean([r['return_mean'] for r in runs])
             lines.append(f'| {name} | {s.mean():.1f} ± {s.std():.1f} | {len(runs)} | {ret:.3f} | '
                          f'{steps_to(runs, "0.9")} | {steps_to(runs, "0.95")} |')
-    lines += ['', 'Steps to a level: the first point where the last 100 RL (training, stochastic) episodes reached '
-              "it, in total env steps (the learner's steps ÷ its share), mean over the seeds that reached it."]
+    lines += ['', 'To a level: the first point where the last 100 RL (training, stochastic) episodes reached it, in '
+              "total env steps (the learner's steps ÷ its share) and wall-clock minutes from the start of the run, "
+              'mean ± std over the seeds that reached it.']
     (out / 'comparison.md').write_text('\n'.join(lines) + '\n')
     print('\n'.join(lines))
 
@@ -123,9 +130,12 @@ def report(results: dict[str, list[dict]], out: Path, args) -> None:
             ys = []
             for x, y in curves:
                 w = max(1, min(50, len(y) // 5))
-                smooth = np.convolve(y, np.ones(w) / w, 'same')
-                ys.append(np.interp(grid, x, smooth, left=np.nan, right=np.nan))
-            mean, std = np.nanmean(ys, 0), np.nanstd(ys, 0)
+                smooth = np.convolve(y, np.ones(w) / w, 'valid')    # trailing mean: no drop at the edges
+                ys.append(np.interp(grid, x[w - 1:], smooth, left=np.nan, right=np.nan))
+            ys = np.array(ys)
+            covered = np.isfinite(ys).any(0)       # grid points some run reached (runs may stop early)
+            mean, std = np.full(len(grid), np.nan), np.full(len(grid), np.nan)
+            mean[covered], std[covered] = np.nanmean(ys[:, covered], 0), np.nanstd(ys[:, covered], 0)
             ax.plot(grid, mean, color=color, label=name)
             ax.fill_between(grid, mean - std, mean + std, color=color, alpha=0.2)
         for k, (x, y) in enumerate(props):

@@ -8,9 +8,8 @@
   trajectories, so contacts and motion cost the same; only the Python controller is missing);
 * primitive executions/s through PrimitiveEnv (the same random reaches for every path);
 * the same through the sim node, another process, from this one: the ExecutePrimitive action and the
-  StepPrimitive service, the latter on two sim nodes side by side, one serving with rclpy's events
-  executor (the default, `executor: events`) and one with its SingleThreadedExecutor (`single`);
-* the floor of any service path: the median round trip of a call that does nothing (each sim node's own
+  StepPrimitive service;
+* the floor of any service path: the median round trip of a call that does nothing (the sim node's own
   get_parameters), and the ceiling it leaves, 1 / (1 / core + round trip).
 """
 
@@ -93,15 +92,14 @@ def motion_bound(task: str, params, per_episode: int = 7) -> float:
     return len(params) / elapsed
 
 
-def ros_rates(client, sim: str, task: str, params) -> tuple[float, float]:
-    """Primitives/s through the action and the service of the sim node in namespace ``sim``."""
+def ros_rates(client, task: str, params) -> tuple[float, float]:
     from erlap_msgs.action import ExecutePrimitive
     from erlap_msgs.msg import Primitive, PrimitiveResult
     from erlap_msgs.srv import ResetEpisode, StepPrimitive
 
-    reset = client.service(ResetEpisode, f'{sim}/reset_episode')
-    step = client.service(StepPrimitive, f'{sim}/step_primitive')
-    action = client.action(ExecutePrimitive, f'{sim}/execute_primitive')
+    reset = client.service(ResetEpisode, 'reset_episode')
+    step = client.service(StepPrimitive, 'step_primitive')
+    action = client.action(ExecutePrimitive, 'execute_primitive')
 
     def do_reset(seed):
         answer = client.call(reset, ResetEpisode.Request(session='bench', task=task, seed=seed))
@@ -121,11 +119,11 @@ def ros_rates(client, sim: str, task: str, params) -> tuple[float, float]:
             primitives_per_second(do_reset, via_service, params))
 
 
-def round_trip_seconds(client, sim: str, calls: int = 600) -> float:
+def round_trip_seconds(client, calls: int = 600) -> float:
     """Median time of a get_parameters call to the sim node: rclpy's cost of a service call on both
     sides with no work in it."""
     from rcl_interfaces.srv import GetParameters
-    ping = client.service(GetParameters, f'{sim}/sim/get_parameters')
+    ping = client.service(GetParameters, '/sim/get_parameters')
     times = []
     for _ in range(calls):
         start = time.perf_counter()
@@ -143,33 +141,28 @@ def main() -> None:
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     from rostools import RosClient
 
-    sims = {kind: subprocess.Popen([str(ROOT / 'scripts' / 'run_node'), 'erlap_sim', 'sim_node', '--ros-args',
-                                    '--log-level', 'warn', '-r', f'__ns:=/{kind}', '-p', f'executor:={kind}'],
-                                   start_new_session=True) for kind in ('events', 'single')}
+    sim = subprocess.Popen([str(ROOT / 'scripts' / 'run_node'), 'erlap_sim', 'sim_node', '--ros-args',
+                            '--log-level', 'warn'], start_new_session=True)
     client = RosClient('bench_sim')
     try:
         print(f'{"task":<11} {"mj_step/s":>9} {"bound":>7} {"motion":>7} {"core":>7} {"core/bound":>10} '
-              f'{"core/motion":>11} {"action":>7} {"action/core":>11} | {"service":>7} {"service/core":>12} '
-              f'{"ceiling/core":>12} | {"single":>7} {"single/core":>11} {"ceiling/core":>12}   '
-              '(rates in primitives/s; service: events executor, single: SingleThreadedExecutor)')
+              f'{"core/motion":>11} {"action":>7} {"action/core":>11} {"service":>7} {"service/core":>12} '
+              f'{"ceiling":>7} {"ceiling/core":>12}   (rates in primitives/s)')
         for task in args.tasks.split(','):
             params = reaches(args.primitives)
             raw = raw_steps_per_second(task)
             motion = motion_bound(task, params)
             core = core_rate(task, params)
-            action, service = ros_rates(client, '/events', task, params)
-            _, single = ros_rates(client, '/single', task, params)
-            ceiling = {kind: 1.0 / (1.0 / core + round_trip_seconds(client, f'/{kind}')) for kind in sims}
+            action, service = ros_rates(client, task, params)
+            ceiling = 1.0 / (1.0 / core + round_trip_seconds(client))
             bound = raw / SUBSTEPS_PER_REACH
             print(f'{task:<11} {raw:>9.0f} {bound:>7.1f} {motion:>7.1f} {core:>7.1f} {core / bound:>10.2f} '
-                  f'{core / motion:>11.2f} {action:>7.1f} {action / core:>11.2f} | {service:>7.1f} '
-                  f'{service / core:>12.2f} {ceiling["events"] / core:>12.2f} | {single:>7.1f} '
-                  f'{single / core:>11.2f} {ceiling["single"] / core:>12.2f}', flush=True)
+                  f'{core / motion:>11.2f} {action:>7.1f} {action / core:>11.2f} {service:>7.1f} '
+                  f'{service / core:>12.2f} {ceiling:>7.1f} {ceiling / core:>12.2f}', flush=True)
     finally:
         client.close()
-        for sim in sims.values():
-            sim.terminate()
-            sim.wait(10)
+        sim.terminate()
+        sim.wait(10)
 
 
 if __name__ == '__main__':

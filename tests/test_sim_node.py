@@ -8,7 +8,6 @@ from erlap_msgs.action import ExecutePrimitive
 from erlap_msgs.msg import Primitive, PrimitiveResult
 from erlap_msgs.srv import ResetEpisode, StepPrimitive
 
-from erlap_nodes import wait_exit
 from erlap_sim.env import ErrorCode
 
 
@@ -146,27 +145,3 @@ def test_bad_reset_requests_are_reported(sim, ros):
     again = ros.call(reset, ResetEpisode.Request(session='x', task='juggle'))
     assert again.error_code == PrimitiveResult.UNKNOWN_TASK
     assert node.alive()
-
-
-def test_the_single_threaded_executor_serves_the_same_episode(sim, launch, ros):
-    """`executor: single` (rclpy's SingleThreadedExecutor, the fallback to the default events executor)
-    answers the same requests with the same physics."""
-    _, reset, step, _ = sim
-    launch('erlap_sim', 'sim_node', '--ros-args', '-r', '__ns:=/single', '-p', 'executor:=single')
-    reset_single = ros.service(ResetEpisode, '/single/reset_episode')
-    step_single = ros.service(StepPrimitive, '/single/step_primitive')
-    reach = StepPrimitive.Request(session='a', primitive=Primitive(type=Primitive.REACH,
-                                                                   params=[0.2, -0.1, 0.5, 0.3]))
-    answers = []
-    for r, s in ((reset, step), (reset_single, step_single)):
-        assert ros.call(r, reset_request(session='a', seed=5)).error_code == PrimitiveResult.OK
-        answers.append(ros.call(s, reach).result)
-    assert all(a.error_code == PrimitiveResult.OK for a in answers)
-    assert answers[0].observation == answers[1].observation
-
-
-def test_an_unknown_executor_is_refused_with_a_clear_message(launch):
-    node = launch('erlap_sim', 'sim_node', '--ros-args', '-p', 'executor:=threads')
-    assert wait_exit(node, 60) == 2
-    assert "executor must be one of ['events', 'single'], not 'threads'" in node.log()
-    assert 'Traceback' not in node.log()

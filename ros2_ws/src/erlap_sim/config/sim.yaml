@@ -10,4 +10,3 @@
     workspace_low: [0.0]        # [x, y, z] in m to override the task's workspace; [0.0] keeps it
     workspace_high: [0.0]
     feedback_every: 1           # control steps between ExecutePrimitive feedback messages
-    executor: events            # of the services: events (rclpy's events executor) | single

@@ -13,7 +13,6 @@ Every request is validated; errors come back as a result with an error code and 
 from __future__ import annotations
 
 import math
-import sys
 import threading
 import traceback
 from dataclasses import dataclass
@@ -27,7 +26,6 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
@@ -77,14 +75,13 @@ class SimNode(Node):
         self.declare_parameter('workspace_low', [0.0])         # [x, y, z]; [0.0] = the task's own
         self.declare_parameter('workspace_high', [0.0])
         self.declare_parameter('feedback_every', 1)            # control steps between action feedbacks
-        self.declare_parameter('executor', 'events')           # of the services: events | single
         self._sessions: dict[str, Session] = {}
         self._sessions_lock = threading.Lock()
         self.create_service(ResetEpisode, 'reset_episode', self._on_reset)
         self.create_service(StepPrimitive, 'step_primitive', self._on_step)
         # The action lives on a second node with its own two-thread executor, so one thread can run a
-        # primitive while the other takes its cancel request. The services stay on one thread (see
-        # main): rclpy's MultiThreadedExecutor lost about one service call in 17,000 here with two
+        # primitive while the other takes its cancel request. The services stay on a single-threaded
+        # executor: rclpy's MultiThreadedExecutor lost about one service call in 17,000 here with two
         # clients (a 30 s stall for the learner) and was slower.
         self.action_node = Node('sim_action', context=self.context)
         self._action = ActionServer(self.action_node, ExecutePrimitive, 'execute_primitive', self._on_execute,
@@ -217,31 +214,17 @@ class SimNode(Node):
         self._pose_pub.publish(pose)
 
 
-# Executors for the services, which run on one thread. rclpy's events executor hands a request to its
-# callback without the default executors' wait-set rebuild per wake-up (an empty cross-process round
-# trip: 0.37 instead of 0.58 ms here); 'single' is rclpy's SingleThreadedExecutor, for an rclpy whose
-# experimental events executor misbehaves.
-SERVICE_EXECUTORS = {'events': EventsExecutor, 'single': SingleThreadedExecutor}
-
-
 def main(args=None):
     rclpy.init(args=args)
     node = SimNode()
-    kind = node.get_parameter('executor').value
-    if kind not in SERVICE_EXECUTORS:
-        node.get_logger().fatal(f'executor must be one of {sorted(SERVICE_EXECUTORS)}, not {kind!r}')
-        node.destroy_node()
-        rclpy.try_shutdown()
-        sys.exit(2)
     actions = MultiThreadedExecutor(num_threads=2)
     actions.add_node(node.action_node)
     action_thread = threading.Thread(target=actions.spin, daemon=True)
     action_thread.start()
-    services = SERVICE_EXECUTORS[kind]()
+    services = SingleThreadedExecutor()
     services.add_node(node)
     try:
-        while rclpy.ok():       # not spin(): the events executor's spin() dispatched nothing in rclpy 7.1.6
-            services.spin_once(timeout_sec=0.1)
+        services.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

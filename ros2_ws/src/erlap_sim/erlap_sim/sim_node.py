@@ -82,8 +82,8 @@ class SimNode(Node):
         # The action lives on a second node with its own two-thread executor, so one thread can run a
         # primitive while the other takes its cancel request. The services stay on a single-threaded
         # executor: rclpy's MultiThreadedExecutor lost about one service call in 17,000 here with two
-        # clients (a 30 s stall for the learner) and was slower; its experimental EventsExecutor answered
-        # an empty call faster (0.37 against 0.58 ms) but a primitive no faster (BENCHMARKS.md).
+        # clients (a 30 s stall for the learner) and was slower; its experimental EventsExecutor served a
+        # primitive no faster (BENCHMARKS.md).
         self.action_node = Node('sim_action', context=self.context)
         self._action = ActionServer(self.action_node, ExecutePrimitive, 'execute_primitive', self._on_execute,
                                     goal_callback=lambda _goal: GoalResponse.ACCEPT,

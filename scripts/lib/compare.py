@@ -81,12 +81,11 @@ def main(argv=None) -> int:
 def steps_to(runs: list[dict], level: str) -> str:
     """Total env steps and wall-clock minutes at which the runs' training success first reached ``level``:
     mean ± std over the seeds that reached it, and how many did."""
-    reached = [r['reached'][level] for r in runs if r['reached'].get(level)]
+    reached = [(r['reached'][level], r['share']) for r in runs if r['reached'].get(level)]
     if not reached:
         return f'not reached (0/{len(runs)})'
-    shares = [r['share'] for r in runs if r['reached'].get(level)]
-    steps = np.array([x['env_steps'] / share for x, share in zip(reached, shares)])
-    minutes = np.array([x['minutes'] for x in reached])
+    steps = np.array([point['env_steps'] / share for point, share in reached])
+    minutes = np.array([point['minutes'] for point, _ in reached])
     return (f'{steps.mean():,.0f} ± {steps.std():,.0f} steps, {minutes.mean():.1f} ± {minutes.std():.1f} min '
             f'({len(reached)}/{len(runs)})')
 

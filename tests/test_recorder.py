@@ -41,9 +41,9 @@ def wait_for_recorder(pubs):
 
 def flushed_messages(bag) -> int:
     """Messages in whole chunks of the bag being written: what a kill -9 would leave."""
-    from erlap_learner.bag import complete_records
+    from erlap_learner.bag import complete_records, mcap_files
     try:
-        return len(complete_records(bag)[2])
+        return len(complete_records(mcap_files(bag))[2])
     except FileNotFoundError:
         return 0
 

@@ -83,15 +83,20 @@ class BagWriter:
         self.writer.close()
 
 
-def complete_records(bag: str | os.PathLike) -> tuple[dict, dict, list]:
+def mcap_files(bag: str | os.PathLike) -> list[Path]:
+    """A bag directory's .mcap files in order; FileNotFoundError if it has none."""
+    files = sorted(Path(bag).glob('*.mcap'))
+    if not files:
+        raise FileNotFoundError(f'no .mcap file in {bag}')
+    return files
+
+
+def complete_records(files: list[Path]) -> tuple[dict, dict, list]:
     """The schemas, channels and messages of whole chunks in a bag's .mcap files: what survives if the
     writer dies now (the files may still be growing)."""
     from mcap.records import Channel, Chunk, Message, Schema
     from mcap.stream_reader import StreamReader, breakup_chunk
 
-    files = sorted(Path(bag).glob('*.mcap'))
-    if not files:
-        raise FileNotFoundError(f'no .mcap file in {bag}')
     schemas, channels, messages = {}, {}, []
 
     def take(record) -> None:
@@ -121,8 +126,8 @@ def repair(bag: str | os.PathLike, typestore: Typestore | None = None) -> int:
     chunks) and write a fresh metadata.yaml. The original file is kept as ``<name>.mcap.damaged``.
     Returns the number of messages recovered."""
     bag = Path(bag)
-    files = sorted(bag.glob('*.mcap'))
-    schemas, channels, messages = complete_records(bag)
+    files = mcap_files(bag)
+    schemas, channels, messages = complete_records(files)
     damaged = bag / 'damaged'
     damaged.mkdir(exist_ok=True)
     for path in files:

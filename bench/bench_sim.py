@@ -10,7 +10,9 @@
 * the same through the sim node, another process, from this one: the ExecutePrimitive action and the
   StepPrimitive service;
 * the floor of any service path: the median round trip of a call that does nothing (the sim node's own
-  get_parameters), and the ceiling it leaves, 1 / (1 / core + round trip).
+  get_parameters), and the ceiling it leaves, 1 / (1 / core + round trip);
+* with --goal-blocks K: the action path over K blocks of goals, the sim node's short result timeout
+  side by side with a second sim node on rclpy's default (900 s), blocks interleaved.
 """
 
 from __future__ import annotations
@@ -92,14 +94,14 @@ def motion_bound(task: str, params, per_episode: int = 7) -> float:
     return len(params) / elapsed
 
 
-def ros_rates(client, task: str, params) -> tuple[float, float]:
+def action_path(client, task: str, prefix: str = ''):
+    """(reset(seed), execute(params)) through the sim node under ``prefix``'s action."""
     from erlap_msgs.action import ExecutePrimitive
     from erlap_msgs.msg import Primitive, PrimitiveResult
-    from erlap_msgs.srv import ResetEpisode, StepPrimitive
+    from erlap_msgs.srv import ResetEpisode
 
-    reset = client.service(ResetEpisode, 'reset_episode')
-    step = client.service(StepPrimitive, 'step_primitive')
-    action = client.action(ExecutePrimitive, 'execute_primitive')
+    reset = client.service(ResetEpisode, prefix + 'reset_episode')
+    action = client.action(ExecutePrimitive, prefix + 'execute_primitive')
 
     def do_reset(seed):
         answer = client.call(reset, ResetEpisode.Request(session='bench', task=task, seed=seed))
@@ -109,6 +111,16 @@ def ros_rates(client, task: str, params) -> tuple[float, float]:
         goal = ExecutePrimitive.Goal(session='bench', primitive=Primitive(type=Primitive.REACH, params=p.tolist()))
         _, answer = client.execute(action, goal)
         assert answer.result.result.error_code == PrimitiveResult.OK, answer.result.result.error_message
+
+    return do_reset, via_action
+
+
+def ros_rates(client, task: str, params) -> tuple[float, float]:
+    from erlap_msgs.msg import Primitive, PrimitiveResult
+    from erlap_msgs.srv import StepPrimitive
+
+    step = client.service(StepPrimitive, 'step_primitive')
+    do_reset, via_action = action_path(client, task)
 
     def via_service(p):
         answer = client.call(step, StepPrimitive.Request(session='bench', primitive=Primitive(
@@ -132,17 +144,40 @@ def round_trip_seconds(client, calls: int = 600) -> float:
     return float(np.median(times[calls // 6:]))
 
 
+def sim_node(*args: str) -> subprocess.Popen:
+    return subprocess.Popen([str(ROOT / 'scripts' / 'run_node'), 'erlap_sim', 'sim_node', '--ros-args',
+                             '--log-level', 'warn', *args], start_new_session=True)
+
+
+def goal_blocks(client, task: str, params, blocks: int) -> None:
+    """Action rate per block of goals: this project's sim node against one on rclpy's default result
+    timeout, which keeps every finished goal for 900 s and lists them all in each status message."""
+    rclpy_default = sim_node('-r', '__ns:=/rclpy_default', '-p', 'action_result_timeout:=900.0')
+    try:
+        paths = {'short': action_path(client, task), '900 s': action_path(client, task, '/rclpy_default/')}
+        print(f'\naction path on {task} over blocks of {len(params)} goals, primitives/s '
+              '(result timeout: this node\'s 10 s | rclpy\'s default 900 s):')
+        for block in range(blocks):
+            rates = [primitives_per_second(*paths[name], params) for name in ('short', '900 s')]
+            print(f'  goals {block * len(params):>5}-{(block + 1) * len(params) - 1:<5} {rates[0]:>7.1f} '
+                  f'{rates[1]:>7.1f}   ratio {rates[0] / rates[1]:.2f}', flush=True)
+    finally:
+        rclpy_default.terminate()
+        rclpy_default.wait(10)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--primitives', type=int, default=140, help='primitives per path and task')
     parser.add_argument('--tasks', default='lift,stack,pick_place')
+    parser.add_argument('--goal-blocks', type=int, default=0, help='blocks of goals for the result-timeout '
+                        'comparison (default 0: skipped)')
     args = parser.parse_args()
     os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(10, 99)))
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     from rostools import RosClient
 
-    sim = subprocess.Popen([str(ROOT / 'scripts' / 'run_node'), 'erlap_sim', 'sim_node', '--ros-args',
-                            '--log-level', 'warn'], start_new_session=True)
+    sim = sim_node()
     client = RosClient('bench_sim')
     try:
         print(f'{"task":<11} {"mj_step/s":>9} {"bound":>7} {"motion":>7} {"core":>7} {"core/bound":>10} '
@@ -159,6 +194,8 @@ def main() -> None:
             print(f'{task:<11} {raw:>9.0f} {bound:>7.1f} {motion:>7.1f} {core:>7.1f} {core / bound:>10.2f} '
                   f'{core / motion:>11.2f} {action:>7.1f} {action / core:>11.2f} {service:>7.1f} '
                   f'{service / core:>12.2f} {ceiling:>7.1f} {ceiling / core:>12.2f}', flush=True)
+        if args.goal_blocks:
+            goal_blocks(client, args.tasks.split(',')[0], reaches(args.primitives), args.goal_blocks)
     finally:
         client.close()
         sim.terminate()

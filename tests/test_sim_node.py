@@ -1,9 +1,11 @@
 """System tests: the real sim node as its own process, driven across processes over Fast DDS."""
 
 import math
+import time
 
 import numpy as np
 import pytest
+from action_msgs.msg import GoalStatus
 from erlap_msgs.action import ExecutePrimitive
 from erlap_msgs.msg import Primitive, PrimitiveResult
 from erlap_msgs.srv import ResetEpisode, StepPrimitive
@@ -75,6 +77,20 @@ def test_cancel_stops_a_primitive_mid_execution(sim, ros):
         again = ros.call(step, StepPrimitive.Request(session='c', primitive=Primitive(type=Primitive.OPEN,
                                                                                        params=[0.0])))
         assert again.result.error_code == PrimitiveResult.EPISODE_OVER
+
+
+def test_finished_goals_are_forgotten_after_the_result_timeout(launch, ros):
+    # rclpy's default keeps every finished goal 900 s and sends them all in each status message
+    launch('erlap_sim', 'sim_node', '--ros-args', '-p', 'action_result_timeout:=0.5')
+    reset = ros.service(ResetEpisode, 'reset_episode')
+    action = ros.action(ExecutePrimitive, 'execute_primitive')
+    ros.call(reset, reset_request(session='t'))
+    handle, answer = ros.execute(action, ExecutePrimitive.Goal(session='t', primitive=Primitive(
+        type=Primitive.OPEN, params=[0.0])))
+    assert answer.status == GoalStatus.STATUS_SUCCEEDED and answer.result.result.error_code == PrimitiveResult.OK
+    time.sleep(1.5)
+    again = ros.on_executor(handle.get_result_async)
+    assert again.status == GoalStatus.STATUS_UNKNOWN      # the server no longer holds it
 
 
 def test_sessions_are_independent(sim, ros):

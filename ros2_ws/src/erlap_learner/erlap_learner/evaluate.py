@@ -17,8 +17,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from . import checkpoint
-from .learner import EmbeddedEnv, agent_from_checkpoint, evaluate
+from .learner import EmbeddedEnv, evaluate, load_agent
 
 
 def summarize(episodes, meta: dict) -> dict:
@@ -39,12 +38,7 @@ def main(argv=None) -> int:
     parser.add_argument('--out', help='directory for evaluation.json and evaluation.csv (default: beside the run)')
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
-    try:
-        state = checkpoint.load(args.checkpoint)
-        agent, info = agent_from_checkpoint(state)
-    except (FileNotFoundError, RuntimeError, ValueError) as err:
-        print(f'evaluate: cannot read {args.checkpoint}: {err}', file=sys.stderr)
-        return 1
+    state, agent, info = load_agent(args.checkpoint, 'evaluate')
     meta = dict(state['meta'], task=args.task or info.task, reward_mode=args.reward_mode or info.reward_mode)
     env = EmbeddedEnv(meta['task'], meta['reward_mode'], info.library, info.max_execution_length)
     if env.info.space != info.space or env.info.obs_dim != info.obs_dim:

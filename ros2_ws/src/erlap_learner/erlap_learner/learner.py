@@ -351,6 +351,16 @@ def agent_from_checkpoint(state: dict) -> tuple[HierarchicalSAC, EnvInfo]:
     return agent, info
 
 
+def load_agent(path: str, program: str) -> tuple[dict, HierarchicalSAC, EnvInfo]:
+    """The checkpoint at ``path`` and its agent; a missing or unreadable file ends ``program`` with the
+    reason (exit status 1)."""
+    try:
+        state = checkpoint.load(path)
+        return (state, *agent_from_checkpoint(state))
+    except (FileNotFoundError, RuntimeError, ValueError) as err:
+        raise SystemExit(f'{program}: cannot read {path}: {err}') from None
+
+
 @dataclass
 class EvaluationEpisode:
     seed: int

@@ -14,8 +14,7 @@ from pathlib import Path
 
 import torch
 
-from . import checkpoint
-from .learner import EmbeddedEnv, agent_from_checkpoint
+from .learner import EmbeddedEnv, load_agent
 
 
 def main(argv=None) -> int:
@@ -27,11 +26,7 @@ def main(argv=None) -> int:
     parser.add_argument('--out', default='runs/render-policy')
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
-    try:
-        agent, info = agent_from_checkpoint(checkpoint.load(args.checkpoint))
-    except (FileNotFoundError, RuntimeError, ValueError) as err:
-        print(f'render: cannot read {args.checkpoint}: {err}', file=sys.stderr)
-        return 1
+    _, agent, info = load_agent(args.checkpoint, 'render')
     from erlap_sim.render import render_episode
     env = EmbeddedEnv(info.task, info.reward_mode, info.library, info.max_execution_length).env
 

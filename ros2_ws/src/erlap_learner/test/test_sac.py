@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from erlap_learner import checkpoint
-from erlap_learner.learner import EnvInfo, Experience, Learner, LearnerConfig
+from erlap_learner.learner import EnvInfo, Experience, Learner, LearnerConfig, load_agent
 from erlap_learner.policies import ActionSpace
 from erlap_learner.sac import Batch, HierarchicalSAC, SACConfig
 
@@ -200,6 +200,18 @@ def test_checkpoint_is_written_atomically(tmp_path):
     assert torch.equal(checkpoint.load(path)['x'], torch.ones(3))
     with pytest.raises(FileNotFoundError):
         checkpoint.load(tmp_path / 'missing.pt')
+
+
+def test_evaluate_and_render_load_the_agent_or_exit_with_the_reason(tmp_path):
+    learner = filled_learner()
+    path = checkpoint.save(tmp_path / 'learner.pt', learner.state_dict())
+    _, agent, info = load_agent(str(path), 'evaluate')
+    assert info.space == SPACE and agent.updates == learner.agent.updates
+    truncated = tmp_path / 'truncated.pt'
+    truncated.write_bytes(path.read_bytes()[:1000])      # what a full disk can leave
+    for bad in (tmp_path / 'missing.pt', truncated):
+        with pytest.raises(SystemExit, match=f'evaluate: cannot read {bad}: .+'):
+            load_agent(str(bad), 'evaluate')
 
 
 def test_loading_a_checkpoint_of_another_task_is_refused():

@@ -9,8 +9,9 @@
 * primitive executions/s through PrimitiveEnv (the same random reaches for every path);
 * the same through the sim node, another process, from this one: the ExecutePrimitive action and the
   StepPrimitive service;
-* the floor of any service path: the median round trip of a call that does nothing (the sim node's own
-  get_parameters), and the ceiling it leaves, 1 / (1 / core + round trip);
+* the floor of the service path: the median round trip of a step_primitive call that does no work, the
+  ceiling it leaves, 1 / (1 / core + calls per primitive x floor) (a reset every 7 primitives is a call
+  too), and what the node's own execution costs against the core's: (1 / service - calls x floor) x core;
 * with --goal-blocks K: the action path over K blocks of goals, the sim node's short result timeout
   side by side with a second sim node on rclpy's default (900 s), blocks interleaved.
 """
@@ -35,6 +36,8 @@ from erlap_sim import primitives as prim  # noqa: E402
 from erlap_sim.env import PrimitiveEnv  # noqa: E402
 
 SUBSTEPS_PER_REACH = 20 * 25
+PER_EPISODE = 7                                   # reaches per episode (7 x 20 <= L)
+CALLS_PER_PRIMITIVE = (PER_EPISODE + 1) / PER_EPISODE     # service calls per primitive, resets included
 
 
 def reaches(n: int, seed: int = 0) -> list[np.ndarray]:
@@ -44,7 +47,7 @@ def reaches(n: int, seed: int = 0) -> list[np.ndarray]:
     return [rng.uniform((-1, -1, 0.3, -1), (1, 1, 1, 1)) for _ in range(n)]
 
 
-def primitives_per_second(reset, step, params: list[np.ndarray], per_episode: int = 7) -> float:
+def primitives_per_second(reset, step, params: list[np.ndarray], per_episode: int = PER_EPISODE) -> float:
     """Executes ``params`` as reaches, resetting every ``per_episode`` (7 x 20 <= L), resets included."""
     start = time.perf_counter()
     for i, p in enumerate(params):
@@ -67,7 +70,7 @@ def core_rate(task: str, params) -> float:
     return primitives_per_second(env.reset, lambda p: env.step(prim.REACH, p), params)
 
 
-def motion_bound(task: str, params, per_episode: int = 7) -> float:
+def motion_bound(task: str, params, per_episode: int = PER_EPISODE) -> float:
     """Primitives/s of replaying the core's servo commands with mj_step alone."""
     env = PrimitiveEnv(task=task)
     episodes: list[list[np.ndarray]] = []
@@ -132,15 +135,19 @@ def ros_rates(client, task: str, params) -> tuple[float, float]:
 
 
 def round_trip_seconds(client, calls: int = 600) -> float:
-    """Median time of a get_parameters call to the sim node: rclpy's cost of a service call on both
-    sides with no work in it."""
-    from rcl_interfaces.srv import GetParameters
-    ping = client.service(GetParameters, '/sim/get_parameters')
+    """Median time of a step_primitive call that does no work (a session that does not exist, answered
+    UNKNOWN_SESSION at once): the same service, messages and callbacks as a primitive, minus the physics."""
+    from erlap_msgs.msg import Primitive, PrimitiveResult
+    from erlap_msgs.srv import StepPrimitive
+    step = client.service(StepPrimitive, 'step_primitive')
+    request = StepPrimitive.Request(session='bench-no-such-session', primitive=Primitive(
+        type=Primitive.REACH, params=[0.0] * 4))
     times = []
     for _ in range(calls):
         start = time.perf_counter()
-        client.call(ping, GetParameters.Request(names=['task']))
+        answer = client.call(step, request)
         times.append(time.perf_counter() - start)
+    assert answer.result.error_code == PrimitiveResult.UNKNOWN_SESSION
     return float(np.median(times[calls // 6:]))
 
 
@@ -182,18 +189,21 @@ def main() -> None:
     try:
         print(f'{"task":<11} {"mj_step/s":>9} {"bound":>7} {"motion":>7} {"core":>7} {"core/bound":>10} '
               f'{"core/motion":>11} {"action":>7} {"action/core":>11} {"service":>7} {"service/core":>12} '
-              f'{"ceiling":>7} {"ceiling/core":>12}   (rates in primitives/s)')
+              f'{"floor ms":>8} {"ceiling/core":>12} {"node/core":>9}   (rates in primitives/s)')
         for task in args.tasks.split(','):
             params = reaches(args.primitives)
             raw = raw_steps_per_second(task)
             motion = motion_bound(task, params)
             core = core_rate(task, params)
             action, service = ros_rates(client, task, params)
-            ceiling = 1.0 / (1.0 / core + round_trip_seconds(client))
+            floor = round_trip_seconds(client) * CALLS_PER_PRIMITIVE
+            ceiling = 1.0 / (1.0 / core + floor)
+            node_work = (1.0 / service - floor) * core      # the node's seconds per primitive / the core's
             bound = raw / SUBSTEPS_PER_REACH
             print(f'{task:<11} {raw:>9.0f} {bound:>7.1f} {motion:>7.1f} {core:>7.1f} {core / bound:>10.2f} '
                   f'{core / motion:>11.2f} {action:>7.1f} {action / core:>11.2f} {service:>7.1f} '
-                  f'{service / core:>12.2f} {ceiling:>7.1f} {ceiling / core:>12.2f}', flush=True)
+                  f'{service / core:>12.2f} {floor / CALLS_PER_PRIMITIVE * 1e3:>8.2f} {ceiling / core:>12.2f} '
+                  f'{node_work:>9.2f}', flush=True)
         if args.goal_blocks:
             goal_blocks(client, args.tasks.split(',')[0], reaches(args.primitives), args.goal_blocks)
     finally:

@@ -163,7 +163,7 @@ def goal_blocks(client, task: str, params, blocks: int) -> None:
     try:
         paths = {'short': action_path(client, task), '900 s': action_path(client, task, '/rclpy_default/')}
         print(f'\naction path on {task} over blocks of {len(params)} goals, primitives/s '
-              '(result timeout: this node\'s 10 s | rclpy\'s default 900 s):')
+              '(result timeout: the sim\'s default | rclpy\'s default, 900 s):')
         for block in range(blocks):
             rates = [primitives_per_second(*paths[name], params) for name in ('short', '900 s')]
             print(f'  goals {block * len(params):>5}-{(block + 1) * len(params) - 1:<5} {rates[0]:>7.1f} '

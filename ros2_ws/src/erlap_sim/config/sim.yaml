@@ -10,4 +10,4 @@
     workspace_low: [0.0]        # [x, y, z] in m to override the task's workspace; [0.0] keeps it
     workspace_high: [0.0]
     feedback_every: 1           # control steps between ExecutePrimitive feedback messages
-    action_result_timeout: 10.0 # s a finished goal's result stays available to its client
+    action_result_timeout: 1.0  # s a finished goal's result stays available to a client that asks late

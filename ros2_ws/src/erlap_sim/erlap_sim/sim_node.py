@@ -75,7 +75,7 @@ class SimNode(Node):
         self.declare_parameter('workspace_low', [0.0])         # [x, y, z]; [0.0] = the task's own
         self.declare_parameter('workspace_high', [0.0])
         self.declare_parameter('feedback_every', 1)            # control steps between action feedbacks
-        self.declare_parameter('action_result_timeout', 10.0)  # s a finished goal's result stays available
+        self.declare_parameter('action_result_timeout', 1.0)   # s a finished goal's result stays available
         self._sessions: dict[str, Session] = {}
         self._sessions_lock = threading.Lock()
         self.create_service(ResetEpisode, 'reset_episode', self._on_reset)
@@ -90,8 +90,9 @@ class SimNode(Node):
                                     goal_callback=lambda _goal: GoalResponse.ACCEPT,
                                     cancel_callback=lambda _goal: CancelResponse.ACCEPT,
                                     callback_group=ReentrantCallbackGroup(),
-                                    # rclpy keeps finished goals 900 s by default and publishes every kept
-                                    # goal in each status message: the action slowed ~5x over 2,000 goals.
+                                    # every kept goal is in each status message, and clients ask for the
+                                    # result at acceptance: rclpy's default of 900 s halved the rate within
+                                    # 1,000 goals, 10 s cost ~20 % at 35 goals/s (BENCHMARKS.md)
                                     result_timeout=float(self._param('action_result_timeout')))
         self._joint_pub = self.create_publisher(JointState, 'joint_states', 10)
         self._pose_pub = self.create_publisher(PoseStamped, 'grip_pose', 10)

@@ -165,7 +165,9 @@ def goal_blocks(client, task: str, params, blocks: int) -> None:
         print(f'\naction path on {task} over blocks of {len(params)} goals, primitives/s '
               '(result timeout: the sim\'s default | rclpy\'s default, 900 s):')
         for block in range(blocks):
-            rates = [primitives_per_second(*paths[name], params) for name in ('short', '900 s')]
+            order = ('short', '900 s') if block % 2 == 0 else ('900 s', 'short')     # neither always first
+            rate = {name: primitives_per_second(*paths[name], params) for name in order}
+            rates = [rate['short'], rate['900 s']]
             print(f'  goals {block * len(params):>5}-{(block + 1) * len(params) - 1:<5} {rates[0]:>7.1f} '
                   f'{rates[1]:>7.1f}   ratio {rates[0] / rates[1]:.2f}', flush=True)
     finally:

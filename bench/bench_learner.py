@@ -1,6 +1,6 @@
 """Learner update throughput: the batched hierarchical SAC against a per-type-loop reference, in one run.
 
-  scripts/bench_learner [--batch 256] [--hidden 256] [--types 5] [--threads 2] [--seconds 20]
+  scripts/bench_learner [--batch 256] [--hidden 256] [--layers 2] [--types 5] [--threads 2] [--seconds 20]
 
 The reference computes the same losses (Eqs. 2-4, the same exact expectation over types) the way a
 direct reading of the paper would: one nn.Sequential per parameter network, and the critics called
@@ -112,7 +112,8 @@ def rate(update, b: Batch, seconds: float) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--batch', type=int, default=256)
-    parser.add_argument('--hidden', type=int, default=256)
+    parser.add_argument('--hidden', type=int, default=256, help='width of every hidden layer')
+    parser.add_argument('--layers', type=int, default=2, help='hidden layers per network (default 2, as trained)')
     parser.add_argument('--types', type=int, default=5)
     parser.add_argument('--obs', type=int, default=26, help='observation size (lift: 26)')
     parser.add_argument('--threads', type=int, default=2)
@@ -123,7 +124,7 @@ def main() -> None:
     torch.manual_seed(0)
     dims = (4, 4, 4, 1, 4, 4, 4, 4)[:args.types]
     space = ActionSpace(tuple(range(args.types)), dims)
-    config = SACConfig(hidden=(args.hidden, args.hidden), batch_size=args.batch)
+    config = SACConfig(hidden=(args.hidden,) * args.layers, batch_size=args.batch)
     impls = {
         'batched, float32': HierarchicalSAC(args.obs, space, config).update,
         'batched, bf16 hidden layers': HierarchicalSAC(args.obs, space, replace(config, hidden_precision='bfloat16')).update,
@@ -138,7 +139,7 @@ def main() -> None:
             rates[name].append(rate(update, b, args.seconds / args.rounds))
     mean = {name: sum(r) / len(r) for name, r in rates.items()}
     reference = mean['per-type loop reference']
-    print(f'batch {args.batch}, hidden {args.hidden}x2, {args.types} types, obs {args.obs}, {args.threads} threads, '
+    print(f'batch {args.batch}, hidden {args.hidden}x{args.layers}, {args.types} types, obs {args.obs}, {args.threads} threads, '
           f'{args.rounds} alternating rounds')
     for name, r in rates.items():
         print(f'  {name:28s} {mean[name]:8.1f} updates/s  {mean[name] / reference:5.2f}x the loop   '

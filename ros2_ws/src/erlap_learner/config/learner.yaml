@@ -18,7 +18,8 @@
     total_env_steps: 0         # RL primitives to run; 0 = until stopped
     warmup_steps: 500          # uniformly random primitives first
     learning_starts: 500       # transitions in D before the first update
-    updates_per_step: 1.0      # gradient updates per RL primitive (the evolver's transitions do not count)
+    updates_per_step: 1.0      # gradient updates per RL primitive
+    updates_per_evolver_step: 0.0  # gradient updates per transition the evolver adds to D (1: one per env step)
     buffer_size: 300000
     replay_mode: uniform       # uniform | per (MAPLE+PER: half successful, half failed)
     recent_window: 50          # episodes in the progress line's success rate and return

@@ -131,6 +131,9 @@ class LearnerConfig:
     warmup_steps: int = 500           # uniformly random primitives before the policy acts
     learning_starts: int = 500        # transitions in D before the first update
     updates_per_step: float = 1.0     # update-to-data ratio: gradient updates per RL primitive
+    # gradient updates per transition the evolver adds to D: 0 = only RL primitives earn updates (Algorithm 1's
+    # K per episode); 1 (with updates_per_step 1) = one update per env step of either source
+    updates_per_evolver_step: float = 0.0
     buffer_size: int = 300_000
     replay_mode: str = 'uniform'      # uniform | per (MAPLE+PER: half successful, half failed experience)
     recent_window: int = 50           # episodes in the recent success rate and return
@@ -228,7 +231,7 @@ class Learner:
             success = success or out.success
             c.env_steps += 1
             c.low_level_steps += out.execution_length
-            self.update_budget += self.config.updates_per_step
+            self._credit_updates(self.config.updates_per_step)
             obs = out.observation
             if out.terminal or out.truncated:
                 break
@@ -261,15 +264,20 @@ class Learner:
         transition, RL or EA, goes to D). It is not republished: its publisher already did."""
         self._add_to_buffer(e)
         self.counters.external_transitions += 1
+        self._credit_updates(self.config.updates_per_evolver_step)
 
     # -- learning -----------------------------------------------------------------------------------
+    def _credit_updates(self, amount: float) -> None:
+        with self.lock:        # RL steps (main thread) and evolver transitions (executor thread) both credit
+            self.update_budget += amount
+
     def train_step_if_due(self) -> bool:
         """One update if the update-to-data budget allows it; False when there is nothing to do."""
         if self.update_budget < 1.0 or len(self.buffer) < self.config.learning_starts:
             return False
         with self.lock:
             self.last_update = self.agent.update(self.buffer.sample(self.sac_config.batch_size))
-        self.update_budget -= 1.0
+            self.update_budget -= 1.0
         self.counters.updates += 1
         return True
 
@@ -277,7 +285,8 @@ class Learner:
         while self.train_step_if_due():
             pass
         if len(self.buffer) < self.config.learning_starts:
-            self.update_budget = 0.0     # no debt accumulates before learning starts
+            with self.lock:
+                self.update_budget = 0.0     # no debt accumulates before learning starts
 
     def done(self) -> bool:
         return 0 < self.config.total_env_steps <= self.counters.env_steps

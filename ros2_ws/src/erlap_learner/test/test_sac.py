@@ -167,6 +167,21 @@ def filled_learner(seed=0) -> Learner:
     return learner
 
 
+@pytest.mark.parametrize('per_evolver_step', [0.0, 1.0, 0.5])
+def test_evolver_transitions_earn_the_updates_asked_for(per_evolver_step):
+    learner = filled_learner()
+    learner.config.updates_per_evolver_step = per_evolver_step
+    learner.train_due()                 # spend what the RL steps earned
+    before = learner.counters.updates
+    rng = np.random.default_rng(5)
+    for k in range(10):
+        learner.add_external(Experience('ev', k, rng.normal(size=OBS_DIM), SPACE.types[0], rng.uniform(-1, 1, 2),
+                                        0.0, rng.normal(size=OBS_DIM), False, False, False, 20, 'p_d'))
+    learner.train_due()
+    assert learner.counters.updates - before == int(10 * per_evolver_step)
+    assert learner.counters.external_transitions == 10
+
+
 def test_save_load_save_gives_identical_bytes(tmp_path):
     learner = filled_learner()
     path = checkpoint.save(tmp_path / 'learner.pt', learner.state_dict())

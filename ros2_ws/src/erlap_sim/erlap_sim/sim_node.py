@@ -230,7 +230,10 @@ def main(args=None):
     services = SingleThreadedExecutor()
     services.add_node(node)
     try:
-        services.spin()
+        # not spin(): once, after SIGTERM, the action thread ended but this wait never woke (a missed
+        # wake-up); a bounded wait re-checks the context twice a second
+        while rclpy.ok():
+            services.spin_once(timeout_sec=0.5)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -167,9 +167,8 @@ def goal_blocks(client, task: str, params, blocks: int) -> None:
         for block in range(blocks):
             order = ('short', '900 s') if block % 2 == 0 else ('900 s', 'short')     # neither always first
             rate = {name: primitives_per_second(*paths[name], params) for name in order}
-            rates = [rate['short'], rate['900 s']]
-            print(f'  goals {block * len(params):>5}-{(block + 1) * len(params) - 1:<5} {rates[0]:>7.1f} '
-                  f'{rates[1]:>7.1f}   ratio {rates[0] / rates[1]:.2f}', flush=True)
+            print(f'  goals {block * len(params):>5}-{(block + 1) * len(params) - 1:<5} {rate["short"]:>7.1f} '
+                  f'{rate["900 s"]:>7.1f}   ratio {rate["short"] / rate["900 s"]:.2f}', flush=True)
     finally:
         rclpy_default.terminate()
         rclpy_default.wait(10)

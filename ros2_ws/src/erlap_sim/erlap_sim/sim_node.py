@@ -92,7 +92,7 @@ class SimNode(Node):
                                     callback_group=ReentrantCallbackGroup(),
                                     # every kept goal is in each status message, and clients ask for the
                                     # result at acceptance: rclpy's default of 900 s halved the rate within
-                                    # 1,000 goals, 10 s cost ~20 % at 35 goals/s (BENCHMARKS.md)
+                                    # 1,000 goals, 10 s cost 14-34 % at 35 goals/s (BENCHMARKS.md)
                                     result_timeout=float(self._param('action_result_timeout')))
         self._joint_pub = self.create_publisher(JointState, 'joint_states', 10)
         self._pose_pub = self.create_publisher(PoseStamped, 'grip_pose', 10)

@@ -132,9 +132,10 @@ def report(results: dict[str, list[dict]], out: Path, args) -> None:
                 smooth = np.convolve(y, np.ones(w) / w, 'valid')    # trailing mean: no drop at the edges
                 ys.append(np.interp(grid, x[w - 1:], smooth, left=np.nan, right=np.nan))
             ys = np.array(ys)
-            covered = np.isfinite(ys).any(0)       # grid points some run reached (runs may stop early)
+            # only where every run has data: where one stopped early, a mean over the rest would jump
+            covered = np.isfinite(ys).all(0)
             mean, std = np.full(len(grid), np.nan), np.full(len(grid), np.nan)
-            mean[covered], std[covered] = np.nanmean(ys[:, covered], 0), np.nanstd(ys[:, covered], 0)
+            mean[covered], std[covered] = ys[:, covered].mean(0), ys[:, covered].std(0)
             ax.plot(grid, mean, color=color, label=name)
             ax.fill_between(grid, mean - std, mean + std, color=color, alpha=0.2)
         for k, (x, y) in enumerate(props):

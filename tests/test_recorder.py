@@ -99,7 +99,8 @@ def test_recorded_bag_reads_back_with_rosbags_and_mcap_ros2(launch, ros, tmp_pat
     audit = subprocess.run([str(ROOT / 'scripts/audit_bag'), str(bag), '--every', '500'],
                            capture_output=True, text=True, timeout=300)
     assert audit.returncode == 0, audit.stderr
-    for name in ('proportion.png', 'types.png', 'fitness.png', 'proportion.csv', 'summary.json'):
+    for name in ('proportion.png', 'types.png', 'fitness.png', 'successes.png', 'proportion.csv', 'successes.csv',
+                 'summary.json'):
         assert (bag / 'audit' / name).is_file()
     import json
     summary = json.loads((bag / 'audit/summary.json').read_text())

@@ -1,9 +1,10 @@
 """scripts/compare: ERLAP against its baselines at equal total environment steps, N seeds each.
 
 Variants (all the same learner, see README): ERLAP (evolver on, object-frame genes), ERLAP-world (the
-paper's world-frame genes), MAPLE-like (evolution off), MAPLE+PER (evolution off, half successful / half
-failed batches), SAC (flat, the atomic library). ERLAP's learner gets half of the steps and the evolver
-the other half (its ``steps_per_rl_step`` is 1), as in the paper.
+paper's world-frame genes), ERLAP-success (P_s ranked by success rate first), MAPLE-like (evolution off),
+MAPLE+PER (evolution off, half successful / half failed batches), SAC (flat, the atomic library). ERLAP's
+learner gets half of the steps and the evolver the other half (its ``steps_per_rl_step`` is 1), as in the
+paper.
 Every run is a ``scripts/train`` run directory; the comparison reads their evaluation.json and the
 audits of their bags, and writes comparison.md (a table like the paper's Tables 1-2), curves.png
 (return over total env steps, like Figs. 4/6) and proportion.png (Eq. 8 over steps, like Fig. 7).
@@ -24,11 +25,12 @@ ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = {  # name -> (scripts/train options, share of the total steps the learner runs)
     'ERLAP': ([], 0.5),
     'ERLAP-world': (['--gene-frame', 'world'], 0.5),
+    'ERLAP-success': (['--rank', 'success_first'], 0.5),
     'MAPLE': (['--no-evolver'], 1.0),
     'MAPLE+PER': (['--no-evolver', '--replay-mode', 'per'], 1.0),
     'SAC': (['--no-evolver', '--library', 'atomic'], 1.0),
 }
-COLORS = dict(zip(VARIANTS, ('tab:red', 'tab:purple', 'tab:blue', 'tab:green', 'tab:gray')))  # one per variant
+COLORS = dict(zip(VARIANTS, ('tab:red', 'tab:purple', 'tab:orange', 'tab:blue', 'tab:green', 'tab:gray')))  # one each
 
 
 def read_csv(path: Path) -> list[dict]:

@@ -137,6 +137,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                         help='a params file laid over the evolver defaults (repeatable)')
     parser.add_argument('--gene-frame', choices=('object', 'world'), default='object',
                         help="the evolver's genes: object (relative to the scene elements) or world (the paper's)")
+    parser.add_argument('--rank', choices=('fitness', 'success_first'), default='fitness',
+                        help="what P_s keeps: the fittest (the paper's) or success rate first, then fitness")
     parser.add_argument('--max-length', type=int, default=150, help='cap L on the execution length')
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--no-evolver', action='store_true', help='evolution off: the MAPLE-like baseline')
@@ -161,6 +163,7 @@ def run_graph(args, run: Path) -> list[graph.NodeSpec]:
     for node in nodes:
         if node.package == 'erlap_evolver':
             node.params['gene_frame'] = args.gene_frame
+            node.params['rank'] = args.rank
     return nodes
 
 

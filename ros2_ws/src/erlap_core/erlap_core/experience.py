@@ -17,6 +17,18 @@ SOURCE_RL, SOURCE_SUCCESS, SOURCE_DEVELOPMENT = Transition.SOURCE_RL, Transition
     Transition.SOURCE_DEVELOPMENT
 SOURCES = (SOURCE_RL, SOURCE_SUCCESS, SOURCE_DEVELOPMENT)      # where a transition in D came from
 CAP_EXCEEDED = PrimitiveResult.CAP_EXCEEDED                     # the episode ended; nothing moved
+EXECUTION_MARK = '#'       # an evolver execution's episode id: <individual id>#<execution number>
+
+
+def execution_id(individual_id: str, number: int) -> str:
+    """The episode id of one execution of an individual (an RL sequence in P_s keeps its episode id)."""
+    return f'{individual_id}{EXECUTION_MARK}{number}'
+
+
+def sequence_of(episode_id: str) -> str:
+    """The sequence an episode ran: the individual's id for an evolver execution, the episode id itself
+    for an RL episode. An RL sequence and its later executions in the populations share it."""
+    return episode_id.split(EXECUTION_MARK, 1)[0]
 
 
 @dataclass(frozen=True)

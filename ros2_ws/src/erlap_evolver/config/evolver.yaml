@@ -21,6 +21,9 @@
                                       # decoded against the observation before each primitive; world: the paper's
     anchor_rule: nearest_xy           # an object-frame gene's anchor: the element nearest its target in x/y
                                       # when it started (nearest_xyz, grip_when_holding measured equal)
+    rank: fitness                     # what P_s keeps, replaces and promotes: fitness (paper) | success_first
+                                      # (success rate, then fitness: for dense rewards where holding pays more
+                                      # on average than a risky finish)
     success_size: 10                  # |P_s|
     development_size: 40              # |P_d|
     evolve_every: 10                  # T: RL episodes between generations

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 from erlap_core.calls import call_service, run_node
-from erlap_core.experience import Experience
+from erlap_core.experience import Experience, execution_id
 from erlap_core.messages import experience_to_msg, floats, msg_to_record
 from erlap_core.sim_client import SimClient
 from erlap_core.topics import (
@@ -140,7 +140,8 @@ class EvolverNode(Node):
             else:
                 self.get_logger().warn(f'RL sequence {msg.id!r} carries no start states: kept as world-frame genes',
                                        throttle_duration_sec=30.0)
-        return Individual(msg.id, genes, record.fitness, 'rl', record.seed, success=record.success)
+        return Individual(msg.id, genes, record.fitness, 'rl', record.seed, success=record.success,
+                          success_rate=float(record.success))
 
     # -- execution ------------------------------------------------------------------------------------
     def instantiate(self, state: np.ndarray, ptype: int) -> np.ndarray | None:
@@ -189,7 +190,7 @@ class EvolverNode(Node):
         self.execution_count += 1
         seed = ind.seed if self.value['placement'] == 'own' else -1      # -1: the sim's next placement
         record = execute(ind, self.sim, self.frames, self.instantiate, self.publish,
-                         f'{ind.id}#{self.execution_count}', seed, source)      # one id per execution attempt
+                         execution_id(ind.id, self.execution_count), seed, source)   # one id per attempt
         if record.failure:
             raise ConnectionError(f'{ind.id}: {record.failure}')
         if record.primitives and not self.stop.is_set():       # a whole execution: it counts

@@ -8,6 +8,9 @@ offspring of P_s and is explored by UCB. Every rule is a method named after what
   sample_development  UCB: U_i = inf if n_i = 0 else L f_i + C sqrt(log N / n_i) (Eq. 6);
                     update_development: f_i <- ((n_i - 1) f_i + f) / n_i (Eq. 7)
   promote           the best of P_d replaces the weakest of P_s when it is better
+"Better" is the fitness, as in the paper; ``rank: success_first`` (an option of this project) compares the
+share of executions that reached the goal first and the fitness only between equals, for dense rewards under
+which a sequence that lifts and holds scores more on average than one that stacks half the time.
 ``record`` applies an execution's outcome to the individual's population. An execution never changes an
 individual's genes: one that ends early (an object lost) leaves the sequence whole, and primitives flagged
 for re-instantiation are instantiated again at every execution.
@@ -29,6 +32,7 @@ from .operators import Gene, Library, OperatorConfig, crossover, mutate
 
 SUCCESS, DEVELOPMENT = SOURCE_SUCCESS, SOURCE_DEVELOPMENT
 FILE_VERSION = 2           # 2: the gene frame is saved; version-1 files hold world-frame genes
+RANKS = ('fitness', 'success_first')     # what "better" means when P_s keeps, replaces and promotes
 
 
 class PopulationsMismatch(ValueError):
@@ -44,6 +48,7 @@ class Individual:
     seed: int                   # placement it came from (and runs on with placement "own")
     samples: int = 0            # n_i: executions since it entered its population
     success: bool = False       # the last execution reached the goal
+    success_rate: float = 0.0   # share of executions that reached the goal (Eq. 5 / Eq. 7 applied to 0 / 1)
 
     def key(self) -> tuple:
         """Identity of what gets executed: the placement seed and every primitive."""
@@ -79,11 +84,14 @@ class EvolverConfig:
     seed: int = 0
     gene_frame: str = OBJECT_FRAME  # object: pose parameters relative to scene elements; world: the paper's
     anchor_rule: str = 'nearest_xy'  # how an object-frame gene picks its anchor (see frames.ANCHOR_RULES)
+    rank: str = 'fitness'           # fitness: the paper's; success_first: success rate, then fitness
     operators: OperatorConfig = field(default_factory=OperatorConfig)
 
     def __post_init__(self):
         if self.gene_frame not in GENE_FRAMES:
             raise ValueError(f'gene_frame must be one of {list(GENE_FRAMES)}, not {self.gene_frame!r}')
+        if self.rank not in RANKS:
+            raise ValueError(f'rank must be one of {list(RANKS)}, not {self.rank!r}')
         if self.anchor_rule not in ANCHOR_RULES:
             raise ValueError(f'anchor_rule must be one of {list(ANCHOR_RULES)}, not {self.anchor_rule!r}')
 
@@ -113,9 +121,15 @@ class Populations:
         self.next_id += 1
         return f'{prefix}-{self.next_id}'
 
+    def merit(self, individual: Individual) -> tuple[float, ...]:
+        """What P_s compares: the fitness, or (success rate, fitness) with rank success_first."""
+        if self.config.rank == 'success_first':
+            return individual.success_rate, individual.fitness
+        return (individual.fitness,)
+
     # -- P_s ----------------------------------------------------------------------------------------
     def weakest_success(self) -> int:
-        return int(np.argmin([i.fitness for i in self.success]))
+        return min(range(len(self.success)), key=lambda k: self.merit(self.success[k]))
 
     def offer_rl(self, individual: Individual) -> bool:
         """S_RL enters P_s if there is room or it beats the weakest member. Returns whether it entered.
@@ -129,7 +143,7 @@ class Populations:
             self.success.append(individual)
             return True
         weakest = self.weakest_success()
-        if individual.fitness > self.success[weakest].fitness:
+        if self.merit(individual) > self.merit(self.success[weakest]):
             self.success[weakest] = individual
             return True
         return False
@@ -139,9 +153,11 @@ class Populations:
             return None
         return self.success[int(self.rng.integers(len(self.success)))]
 
-    def update_success(self, individual: Individual, f: float) -> None:
-        """Eq. 5: f_i <- alpha f_i + beta f (alpha = 0.9, beta = 0.1)."""
-        individual.fitness = self.config.ema_old * individual.fitness + self.config.ema_new * f
+    def update_success(self, individual: Individual, f: float, success: bool = False) -> None:
+        """Eq. 5: f_i <- alpha f_i + beta f (alpha = 0.9, beta = 0.1); the success rate alike."""
+        old, new = self.config.ema_old, self.config.ema_new
+        individual.fitness = old * individual.fitness + new * f
+        individual.success_rate = old * individual.success_rate + new * float(success)
         individual.samples += 1
         self.executions += 1
 
@@ -154,7 +170,7 @@ class Populations:
         if not self.success:
             return []
         ops, children = self.config.operators, []
-        ranked = sorted(self.success, key=lambda i: i.fitness, reverse=True)
+        ranked = sorted(self.success, key=self.merit, reverse=True)
         known = {i.key() for i in self.success + self.development}
         attempts = 0
         while len(children) < self.config.offspring and attempts < 4 * self.config.offspring:
@@ -164,12 +180,12 @@ class Populations:
                 # each child keeps the placement of the parent it takes its frame of genes from
                 for genes, parent in zip(crossover(a.genes, b.genes, self.library, ops, self.rng), (a, b)):
                     children.append(Individual(self.new_id('pd'), genes, max(a.fitness, b.fitness), 'crossover',
-                                               parent.seed))
+                                               parent.seed, success_rate=max(a.success_rate, b.success_rate)))
             else:
                 parent = self.success[int(self.rng.integers(len(self.success)))]
                 genes, kind = mutate(parent.genes, self.library, ops, self.rng)
                 children.append(Individual(self.new_id('pd'), genes, parent.fitness, f'mutation_{kind}',
-                                           parent.seed))
+                                           parent.seed, success_rate=parent.success_rate))
         # copies of existing members are dropped: crossover of two equal parents (P_s converging on one
         # sequence) would otherwise fill P_d with clones that teach nothing new
         unique = []
@@ -208,21 +224,23 @@ class Populations:
             return None
         return self.development[int(np.argmax(self.ucb()))]
 
-    def update_development(self, individual: Individual, f: float) -> None:
-        """Eq. 7: f_i <- ((n_i - 1) f_i + f) / n_i, after counting this execution in n_i and N."""
+    def update_development(self, individual: Individual, f: float, success: bool = False) -> None:
+        """Eq. 7: f_i <- ((n_i - 1) f_i + f) / n_i, after counting this execution in n_i and N; the
+        success rate alike."""
         individual.samples += 1
         self.development_samples += 1
         n = individual.samples
         individual.fitness = ((n - 1) * individual.fitness + f) / n
+        individual.success_rate = ((n - 1) * individual.success_rate + float(success)) / n
         self.executions += 1
 
     def record(self, individual: Individual, source: str, f: float, success: bool) -> None:
         """An execution's outcome: Eq. 5 in P_s, Eq. 7 and a promotion check in P_d. The genes stay as they are."""
         individual.success = success
         if source == SUCCESS:
-            self.update_success(individual, f)
+            self.update_success(individual, f, success)
         else:
-            self.update_development(individual, f)
+            self.update_development(individual, f, success)
             self.promote()
 
     def promote(self) -> Individual | None:
@@ -230,8 +248,9 @@ class Populations:
         sampled = [i for i in self.development if i.samples > 0]
         if not sampled:
             return None
-        best = max(sampled, key=lambda i: i.fitness)
-        if len(self.success) < self.config.success_size or best.fitness > self.success[self.weakest_success()].fitness:
+        best = max(sampled, key=self.merit)
+        if len(self.success) < self.config.success_size or \
+                self.merit(best) > self.merit(self.success[self.weakest_success()]):
             self.development.remove(best)
             self.development_samples -= best.samples
             self._enter_success(best)

@@ -240,3 +240,42 @@ def test_evolve_adds_no_copies_of_existing_members():
     offspring = [i.key() for i in p.development]
     assert len(p.development) > 0 and len(offspring) == len(set(offspring))
     assert not set(offspring) & {i.key() for i in p.success}
+
+
+def test_success_first_keeps_a_sequence_that_stacks_half_the_time_over_one_that_only_holds():
+    # the dense stack reward: holding cube A above B pays 0.63 on every placement, stacking pays 0.81 and
+    # its failures 0.2, so on average 0.5; by fitness (the paper) the stacking sequence is the weakest
+    for rank, kept in (('fitness', 'hold'), ('success_first', 'stack')):
+        p = populations(rank=rank)
+        hold = [individual(0.63, f'hold{k}') for k in range(2)]
+        stack = individual(0.81, 'stack')
+        stack.success_rate = 1.0              # an RL success enters with rate 1 (the evolver node sets it)
+        for ind in (*hold, stack):
+            p.offer_rl(ind)
+        for k in range(20):                    # P_s executions on fresh placements: Eq. 5 on both estimates
+            for h in hold:
+                p.update_success(h, 0.63, False)
+            p.update_success(stack, 0.81 if k % 2 else 0.2, bool(k % 2))
+        assert stack.fitness < min(h.fitness for h in hold)
+        newcomer = individual(0.64, 'hold-new')           # one more holding sequence, a little fitter
+        assert p.offer_rl(newcomer)
+        assert {i.id for i in p.success} == ({'hold-new', 'stack', 'hold1'} if kept == 'stack' else
+                                             {'hold-new', 'hold0', 'hold1'}), rank
+
+
+def test_success_first_promotes_by_success_rate_and_the_rate_follows_eq_7():
+    p = populations(rank='success_first')
+    for f in (1.0, 2.0, 3.0):
+        p.offer_rl(individual(f))             # fit, never successful
+    d = individual(0.0, 'd')
+    p._enter_development(d)
+    p.update_development(d, 0.5, True)
+    p.update_development(d, 0.1, False)
+    assert d.success_rate == pytest.approx(0.5) and d.fitness == pytest.approx(0.3)
+    assert p.promote() is d                   # less fit than all of P_s, but it reached the goal
+    assert sorted(i.fitness for i in p.success) == [0.3, 2.0, 3.0]
+
+
+def test_rank_is_checked():
+    with pytest.raises(ValueError, match='rank must be one of'):
+        EvolverConfig(rank='best')

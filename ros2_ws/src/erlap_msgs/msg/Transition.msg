@@ -1,7 +1,7 @@
 # One executed primitive as experience (s, xi, r, s'), published on /erlap/experience.
 
 std_msgs/Header header       # stamp = when the primitive finished
-string episode_id            # id of the episode (or individual execution) it belongs to
+string episode_id            # its episode: an RL episode id, or <individual id>#<n> for an evolver execution
 uint32 step                  # index of the primitive within its episode
 string task                  # task name
 float32[] state              # s

@@ -7,6 +7,8 @@ record``), taking the message definitions from the bag itself, and writes to DIR
   proportion.csv / proportion.png  successful / failed experience over transitions (Eq. 8), per source
   types.csv / types.png            share of each primitive type per window of transitions
   fitness.csv / fitness.png        RL episode fitness, and P_s / P_d fitness from population summaries
+  successes.csv / successes.png    every sequence that reached the goal at least once: who found it, how
+                                   often it ran again and how often it succeeded then (does a success carry?)
   summary.json                     totals
 A transition is successful experience when its episode reached the goal; until the bag holds more
 transitions than the replay buffer's capacity, these counts are exactly D's content.
@@ -19,9 +21,10 @@ import csv
 import json
 import sys
 from collections import Counter, defaultdict
+from dataclasses import dataclass, field
 from pathlib import Path
 
-from erlap_core.experience import SOURCES
+from erlap_core.experience import SOURCE_RL, SOURCES, sequence_of
 from erlap_msgs.msg import Primitive
 from rosbags.highlevel import AnyReader
 
@@ -29,6 +32,24 @@ from .bag import segments
 
 TYPE_NAMES = {Primitive.REACH: 'reach', Primitive.GRASP: 'grasp', Primitive.RELEASE: 'release', Primitive.OPEN: 'open',
               Primitive.MICRO_MOVE: 'micro_move', Primitive.ATOMIC: 'atomic'}
+
+
+@dataclass
+class SequenceTally:
+    """The episodes of one primitive sequence: an RL episode's and its executions from P_s / P_d, or an
+    offspring's executions. ``runs`` holds (transitions recorded when it ended, success, source) per episode."""
+    found_by: str                 # source of its first episode
+    runs: list[tuple[int, bool, str]] = field(default_factory=list)
+
+    @property
+    def successes(self) -> int:
+        return sum(ok for _, ok, _ in self.runs)
+
+    def row(self, name: str) -> dict:
+        again = self.runs[1:]
+        return {'sequence': name, 'found_by': self.found_by, 'first_at': self.runs[0][0], 'episodes': len(self.runs),
+                'successes': self.successes, 'runs_after_first': len(again),
+                'successes_after_first': sum(ok for _, ok, _ in again)}
 
 
 class ExperienceAudit:
@@ -43,6 +64,7 @@ class ExperienceAudit:
         self.type_rows: list[dict] = []
         self.fitness_rows: list[dict] = []
         self.population_rows: list[dict] = []
+        self.sequences: dict[str, SequenceTally] = {}
 
     def transition(self, msg) -> None:
         self.transitions += 1
@@ -53,6 +75,8 @@ class ExperienceAudit:
             counts = self.open.pop(msg.episode_id)
             if msg.success:
                 self.successful.update(counts)
+            tally = self.sequences.setdefault(sequence_of(msg.episode_id), SequenceTally(msg.source))
+            tally.runs.append((self.transitions, bool(msg.success), msg.source))
         if self.transitions % self.every == 0:
             self.sample()
 
@@ -70,6 +94,18 @@ class ExperienceAudit:
         self.type_rows.append({'transitions': self.transitions,
                                **{name: self.type_window[name] / n for name in TYPE_NAMES.values()}})
         self.type_window.clear()
+
+    def success_rows(self) -> list[dict]:
+        """One row per sequence that reached the goal at least once, in the order they first ran."""
+        return sorted((t.row(name) for name, t in self.sequences.items() if t.successes),
+                      key=lambda r: r['first_at'])
+
+    def success_summary(self) -> dict:
+        rows = self.success_rows()
+        found_by_rl = [r for r in rows if r['found_by'] == SOURCE_RL and self.sequences[r['sequence']].runs[0][1]]
+        return {'successful_sequences': len(rows), 'rl_successes': len(found_by_rl),
+                'rl_success_reruns': sum(r['runs_after_first'] for r in found_by_rl),
+                'rl_success_rerun_successes': sum(r['successes_after_first'] for r in found_by_rl)}
 
     def sequence(self, msg) -> None:
         self.fitness_rows.append({'transitions': self.transitions, 'episode': msg.id, 'origin': msg.origin,
@@ -154,6 +190,33 @@ def plots(audit: ExperienceAudit, out: Path) -> None:
     fig.tight_layout()
     fig.savefig(out / 'fitness.png', dpi=110)
     plt.close(fig)
+    plot_successes(audit, out, plt)
+
+
+def plot_successes(audit: ExperienceAudit, out: Path, plt, most: int = 40) -> None:
+    """One row per sequence that reached the goal (the first ``most``): each of its episodes over training,
+    a dot where it succeeded, coloured by who ran it. A success that carries to new placements is a row of dots."""
+    rows = audit.success_rows()[:most]
+    fig, ax = plt.subplots(figsize=(8, 1.8 + 0.22 * max(len(rows), 4)))
+    colors = dict(zip(SOURCES, ('tab:blue', 'tab:green', 'tab:orange')))
+    for y, row in enumerate(rows):
+        runs = audit.sequences[row['sequence']].runs
+        failed = [t for t, ok, _ in runs if not ok]
+        ax.scatter(failed, [y] * len(failed), marker='|', color='0.6', s=30)
+        for t, _, source in (r for r in runs if r[1]):
+            ax.scatter([t], [y], marker='o', s=18, color=colors.get(source, 'black'))
+    for source, color in colors.items():
+        ax.scatter([], [], marker='o', s=18, color=color, label=f'success ({source})')
+    ax.scatter([], [], marker='|', color='0.6', label='failure')
+    ax.set_yticks(range(len(rows)), [f"{r['sequence']} ({r['successes']}/{r['episodes']})" for r in rows],
+                  fontsize='x-small')
+    ax.invert_yaxis()
+    ax.set_xlabel('transitions recorded')
+    ax.set_title('sequences that reached the goal: every episode they ran', fontsize='medium')
+    ax.legend(fontsize='x-small', loc='lower left', ncol=4)
+    fig.tight_layout()
+    fig.savefig(out / 'successes.png', dpi=110)
+    plt.close(fig)
 
 
 def main(argv=None) -> int:
@@ -175,16 +238,21 @@ def main(argv=None) -> int:
     write_csv(out / 'proportion.csv', audit.rows)
     write_csv(out / 'types.csv', audit.type_rows)
     write_csv(out / 'fitness.csv', audit.fitness_rows)
+    write_csv(out / 'successes.csv', audit.success_rows())
     if not args.no_plots:
         plots(audit, out)
     ok = sum(audit.successful.values())
     summary = {'transitions': audit.transitions, 'by_source': dict(audit.by_source),
                'successful': ok, 'failed': audit.transitions - ok,
                'successful_by_source': dict(audit.successful), 'rl_episodes': len(audit.fitness_rows),
-               'population_summaries': len(audit.population_rows), 'open_episodes': len(audit.open)}
+               'population_summaries': len(audit.population_rows), 'open_episodes': len(audit.open),
+               **audit.success_summary()}
     (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
     print(f'{bag}: {audit.transitions} transitions ({", ".join(f"{s} {audit.by_source[s]}" for s in SOURCES)}), '
           f'{ok} successful; {len(audit.fitness_rows)} RL episodes -> {out}')
+    s = summary
+    print(f'  {s["successful_sequences"]} sequences reached the goal, {s["rl_successes"]} of them first in an RL '
+          f'episode; those ran {s["rl_success_reruns"]} times more and succeeded {s["rl_success_rerun_successes"]}')
     return 0
 
 

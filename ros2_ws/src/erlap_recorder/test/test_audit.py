@@ -1,0 +1,40 @@
+"""Unit tests of the audit's tallies (no ROS, no bag): messages are fed to ExperienceAudit directly."""
+
+from types import SimpleNamespace
+
+from erlap_msgs.msg import Primitive
+from erlap_recorder.audit import ExperienceAudit
+
+
+def episode(audit: ExperienceAudit, episode_id: str, source: str, success: bool, length: int = 2) -> None:
+    for step in range(length):
+        last = step == length - 1
+        audit.transition(SimpleNamespace(episode_id=episode_id, source=source, primitive=Primitive(type=0),
+                                         terminal=last and success, truncated=last and not success,
+                                         success=last and success))
+
+
+def test_a_sequence_is_followed_from_the_rl_episode_through_its_executions():
+    audit = ExperienceAudit(every=1000)
+    episode(audit, 'rl-0-7', 'rl', True)          # found by the learner ...
+    episode(audit, 'rl-0-8', 'rl', False)
+    episode(audit, 'rl-0-7#1', 'p_s', True)       # ... and run again from P_s: once it carries, once not
+    episode(audit, 'pd-3#2', 'p_d', True, length=3)
+    episode(audit, 'rl-0-7#3', 'p_s', False)
+    rows = {r['sequence']: r for r in audit.success_rows()}
+    assert set(rows) == {'rl-0-7', 'pd-3'}                   # the failed RL episode reached no goal
+    assert [r['sequence'] for r in audit.success_rows()] == ['rl-0-7', 'pd-3']    # in the order first run
+    assert rows['rl-0-7'] == {'sequence': 'rl-0-7', 'found_by': 'rl', 'first_at': 2, 'episodes': 3, 'successes': 2,
+                              'runs_after_first': 2, 'successes_after_first': 1}
+    assert rows['pd-3']['found_by'] == 'p_d' and rows['pd-3']['first_at'] == 9
+    assert audit.success_summary() == {'successful_sequences': 2, 'rl_successes': 1, 'rl_success_reruns': 2,
+                                       'rl_success_rerun_successes': 1}
+    assert audit.successful == {'rl': 2, 'p_s': 2, 'p_d': 3}
+
+
+def test_an_rl_sequence_that_first_failed_is_not_counted_as_an_rl_success():
+    audit = ExperienceAudit(every=1000)
+    episode(audit, 'rl-0-1', 'rl', False)
+    episode(audit, 'rl-0-1#1', 'p_s', True)       # P_s kept a failure, and a later execution succeeded
+    assert audit.success_summary()['rl_successes'] == 0
+    assert audit.success_rows()[0]['found_by'] == 'rl'

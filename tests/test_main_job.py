@@ -61,6 +61,16 @@ def test_compare_reports_total_steps_and_minutes_over_the_seeds_that_reached():
     assert steps_to(erlap, '0.95') == 'not reached (0/3)'
 
 
+def test_train_hands_the_evolver_options_to_the_evolver_node_alone(tmp_path):
+    from train import parse_args, run_graph
+    nodes = run_graph(parse_args(['--task', 'reach', '--rank', 'success_first', '--gene-frame', 'world']), tmp_path)
+    evolver = [n for n in nodes if n.package == 'erlap_evolver']
+    assert len(evolver) == 1 and evolver[0].params['rank'] == 'success_first'
+    assert evolver[0].params['gene_frame'] == 'world'
+    assert not any('rank' in n.params for n in nodes if n.package != 'erlap_evolver')
+    assert not any(n.package == 'erlap_evolver' for n in run_graph(parse_args(['--no-evolver']), tmp_path))
+
+
 def test_train_stopped_by_ctrl_c_saves_closes_evaluates_and_summarizes(tmp_path):
     run = tmp_path / 'run'
     with open(tmp_path / 'train.log', 'w') as log:

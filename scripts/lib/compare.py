@@ -124,7 +124,7 @@ def table(results: dict[str, list[dict]], args) -> list[str]:
               "in total env steps (the learner's steps ÷ its share) and wall-clock minutes from the start of the "
               'run, mean ± std over the seeds that reached it.', '',
               '| algorithm | seed | evaluation | return | to 90 % | successful transitions in D (rl / p_s / p_d) '
-              '| run |', '|---|---|---|---|---|---|---|']
+              '| RL successes; their re-runs that succeeded | run |', '|---|---|---|---|---|---|---|---|']
     for name, runs in results.items():
         for r in runs:
             point = r['reached'].get('0.9')
@@ -132,9 +132,11 @@ def table(results: dict[str, list[dict]], args) -> list[str]:
             audit = read_json(Path(r['run']) / 'bag' / 'audit' / 'summary.json')
             ok = audit.get('successful_by_source', {})
             wall = f"{r['wall_minutes']:.1f} min" if r['wall_minutes'] is not None else '?'
+            kept = (f"{audit['rl_successes']}; {audit['rl_success_rerun_successes']} of {audit['rl_success_reruns']}"
+                    if 'rl_successes' in audit else '?')     # audits before the successes table: '?'
             lines.append(f"| {name} | {r['seed']} | {100 * r['success_rate']:.0f} % | {r['return_mean']:.3f} | "
                          f"{to90} | {ok.get('rl', 0)} / {ok.get('p_s', 0)} / {ok.get('p_d', 0)} of "
-                         f"{audit.get('transitions', '?')} | {wall} |")
+                         f"{audit.get('transitions', '?')} | {kept} | {wall} |")
     return lines
 
 

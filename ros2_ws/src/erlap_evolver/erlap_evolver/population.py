@@ -8,9 +8,10 @@ offspring of P_s and is explored by UCB. Every rule is a method named after what
   sample_development  UCB: U_i = inf if n_i = 0 else L f_i + C sqrt(log N / n_i) (Eq. 6);
                     update_development: f_i <- ((n_i - 1) f_i + f) / n_i (Eq. 7)
   promote           the best of P_d replaces the weakest of P_s when it is better
-"Better" is the fitness, as in the paper; ``rank: success_first`` (an option of this project) compares the
-share of executions that reached the goal first and the fitness only between equals, for dense rewards under
-which a sequence that lifts and holds scores more on average than one that stacks half the time.
+"Better" is the fitness, as in the paper. ``rank: success_first`` (an option of this project) compares the
+success rate (the share of executions that reached the goal) first, and the fitness only between equal rates:
+under a dense reward, a sequence that lifts and holds can score more on average than one that stacks half
+the time.
 ``record`` applies an execution's outcome to the individual's population. An execution never changes an
 individual's genes: one that ends early (an object lost) leaves the sequence whole, and primitives flagged
 for re-instantiation are instantiated again at every execution.

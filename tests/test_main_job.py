@@ -69,6 +69,9 @@ def test_train_hands_the_evolver_options_to_the_evolver_node_alone(tmp_path):
     assert evolver[0].params['gene_frame'] == 'world'
     assert not any('rank' in n.params for n in nodes if n.package != 'erlap_evolver')
     assert not any(n.package == 'erlap_evolver' for n in run_graph(parse_args(['--no-evolver']), tmp_path))
+    # without the options the evolver's own params decide (evolver.yaml, or an --evolver-params file)
+    evolver = next(n for n in run_graph(parse_args(['--task', 'reach']), tmp_path) if n.package == 'erlap_evolver')
+    assert 'rank' not in evolver.params and 'gene_frame' not in evolver.params
 
 
 def test_train_stopped_by_ctrl_c_saves_closes_evaluates_and_summarizes(tmp_path):

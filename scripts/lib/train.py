@@ -135,9 +135,10 @@ def parse_args(argv=None) -> argparse.Namespace:
                         help='a params file laid over the learner defaults (repeatable; later files win)')
     parser.add_argument('--evolver-params', action='append', default=[], metavar='YAML',
                         help='a params file laid over the evolver defaults (repeatable)')
-    parser.add_argument('--gene-frame', choices=('object', 'world'), default='object',
+    # these two default to the evolver's params (evolver.yaml, then any --evolver-params file)
+    parser.add_argument('--gene-frame', choices=('object', 'world'),
                         help="the evolver's genes: object (relative to the scene elements) or world (the paper's)")
-    parser.add_argument('--rank', choices=('fitness', 'success_first'), default='fitness',
+    parser.add_argument('--rank', choices=('fitness', 'success_first'),
                         help="what P_s keeps: the fittest (the paper's) or success rate first, then fitness")
     parser.add_argument('--max-length', type=int, default=150, help='cap L on the execution length')
     parser.add_argument('--seed', type=int, default=0)
@@ -162,8 +163,8 @@ def run_graph(args, run: Path) -> list[graph.NodeSpec]:
                            evolver_params=[Path(p).resolve() for p in evolver_files])
     for node in nodes:
         if node.package == 'erlap_evolver':
-            node.params['gene_frame'] = args.gene_frame
-            node.params['rank'] = args.rank
+            node.params.update({name: value for name, value in (('gene_frame', args.gene_frame), ('rank', args.rank))
+                                if value is not None})
     return nodes
 
 

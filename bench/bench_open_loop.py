@@ -93,10 +93,10 @@ def replay_run(run: Path, variants, placements: int, most: int) -> None:
     names = [f'{frame} ({rule})' if rule else frame for frame, rule in variants]
     print(f'{"sequence":<14} {"primitives":>10} {"fitness":>7}  ' + '  '.join(f'{n + " (f)":>26}' for n in names))
     totals = np.zeros((len(variants), 2))
+    frames_of = [SceneFrames(env.spec, rule) if frame == OBJECT_FRAME else None for frame, rule in variants]
     for record in records:
         cells = []
-        for k, (frame, rule) in enumerate(variants):
-            frames = SceneFrames(env.spec, rule) if frame == OBJECT_FRAME else None
+        for k, frames in enumerate(frames_of):
             runs = replays(env, record, frames, range(FRESH_SEED0, FRESH_SEED0 + placements))
             cell = (np.mean([r.success for r in runs]), np.mean([r.fitness for r in runs]))
             totals[k] += cell

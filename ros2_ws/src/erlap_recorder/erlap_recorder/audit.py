@@ -38,8 +38,17 @@ TYPE_NAMES = {Primitive.REACH: 'reach', Primitive.GRASP: 'grasp', Primitive.RELE
 class SequenceTally:
     """The episodes of one primitive sequence: an RL episode's and its executions from P_s / P_d, or an
     offspring's executions. ``runs`` holds (transitions recorded when it ended, success, source) per episode."""
-    found_by: str                 # source of its first episode
     runs: list[tuple[int, bool, str]] = field(default_factory=list)
+
+    @property
+    def found_by(self) -> str:
+        """The source of its first episode."""
+        return self.runs[0][2]
+
+    @property
+    def rl_success(self) -> bool:
+        """Its first episode was an RL episode that reached the goal."""
+        return self.found_by == SOURCE_RL and self.runs[0][1]
 
     @property
     def successes(self) -> int:
@@ -75,7 +84,7 @@ class ExperienceAudit:
             counts = self.open.pop(msg.episode_id)
             if msg.success:
                 self.successful.update(counts)
-            tally = self.sequences.setdefault(sequence_of(msg.episode_id), SequenceTally(msg.source))
+            tally = self.sequences.setdefault(sequence_of(msg.episode_id), SequenceTally())
             tally.runs.append((self.transitions, bool(msg.success), msg.source))
         if self.transitions % self.every == 0:
             self.sample()
@@ -102,7 +111,7 @@ class ExperienceAudit:
 
     def success_summary(self) -> dict:
         rows = self.success_rows()
-        found_by_rl = [r for r in rows if r['found_by'] == SOURCE_RL and self.sequences[r['sequence']].runs[0][1]]
+        found_by_rl = [r for r in rows if self.sequences[r['sequence']].rl_success]
         return {'successful_sequences': len(rows), 'rl_successes': len(found_by_rl),
                 'rl_success_reruns': sum(r['runs_after_first'] for r in found_by_rl),
                 'rl_success_rerun_successes': sum(r['successes_after_first'] for r in found_by_rl)}

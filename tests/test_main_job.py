@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import csv
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -33,6 +35,11 @@ def episodes_logged(run) -> int:
         return max(0, len((run / 'episodes.csv').read_text().splitlines()) - 1)
     except FileNotFoundError:
         return 0
+
+
+def read_episodes(run) -> list[dict]:
+    with open(run / 'episodes.csv') as f:
+        return list(csv.DictReader(f))
 
 
 def node_processes_of(run) -> list[str]:
@@ -128,6 +135,29 @@ def test_compare_runs_the_variants_at_equal_env_steps_and_reports(tmp_path):
                (('ERLAP', erlap), ('MAPLE', maple))}
     assert 200 <= erlap['by_source']['rl'] < 300 and evolved['ERLAP'] > 0
     assert maple['by_source']['rl'] >= 400 and evolved['MAPLE'] == 0
+
+    # continued to 600 steps, both runs at once on two domains; the 400-step comparison stays as it was
+    longer = tmp_path / 'compare-600'
+    done = subprocess.run([sys.executable, str(ROOT / 'scripts/lib/compare.py'), '--task', 'reach', '--steps', '600',
+                           '--seeds', '1', '--variants', 'ERLAP,MAPLE', '--eval-episodes', '5', '--out', str(longer),
+                           '--extend', str(out), '--jobs', '2', '--learner-params', small_learner(tmp_path)],
+                          capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    domain = int(os.environ['ROS_DOMAIN_ID'])
+    assert f'continued to 300 learner steps on ROS domain {domain}' in done.stdout
+    assert f'continued to 600 learner steps on ROS domain {domain + 1}' in done.stdout
+    for name, steps in (('ERLAP', 300), ('MAPLE', 600)):
+        before, after = (read_episodes(d / f'{name}-seed0') for d in (out, longer))
+        assert after[:len(before)] == before and len(after) > len(before)     # the same episodes, then more
+        assert int(after[-1]['env_steps']) >= steps
+        assert 'summary:' in (longer / 'logs' / f'{name}-seed0.log').read_text()
+    assert json.loads((out / 'MAPLE-seed0/evaluation.json').read_text())['env_steps'] < 600
+
+    shorter = subprocess.run([sys.executable, str(ROOT / 'scripts/lib/compare.py'), '--task', 'reach', '--steps',
+                              '400', '--seeds', '1', '--variants', 'MAPLE', '--out', str(tmp_path / 'compare-400'),
+                              '--extend', str(longer)], capture_output=True, text=True, timeout=60)
+    assert shorter.returncode == 2 and 'not fewer than the 400 of --steps 400' in shorter.stderr
+    assert not (tmp_path / 'compare-400' / 'MAPLE-seed0').exists()
 
 
 def test_train_refuses_a_domain_where_another_run_is(launch, tmp_path):

@@ -8,6 +8,9 @@ paper.
 Every run is a ``scripts/train`` run directory; the comparison reads their evaluation.json and the
 audits of their bags, and writes comparison.md (a table like the paper's Tables 1-2), curves.png
 (return over total env steps, like Figs. 4/6) and proportion.png (Eq. 8 over steps, like Fig. 7).
+A run that has finished is kept; one that was stopped resumes from its checkpoint. ``--extend DIR``
+continues a shorter comparison's runs to ``--steps``; ``--jobs N`` runs N at a time, on ROS domains of
+their own (two runs on one domain would share topics).
 """
 
 from __future__ import annotations
@@ -15,8 +18,11 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import os
+import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +36,7 @@ VARIANTS = {  # name -> (scripts/train options, share of the total steps the lea
     'MAPLE+PER': (['--no-evolver', '--replay-mode', 'per'], 1.0),
     'SAC': (['--no-evolver', '--library', 'atomic'], 1.0),
 }
+MAX_DOMAIN = 101       # the highest ROS_DOMAIN_ID ROS 2 recommends on Linux
 COLORS = dict(zip(VARIANTS, ('tab:red', 'tab:purple', 'tab:orange', 'tab:blue', 'tab:green', 'tab:gray')))  # one each
 
 
@@ -51,6 +58,11 @@ def main(argv=None) -> int:
     parser.add_argument('--eval-episodes', type=int, default=100)
     parser.add_argument('--learner-params', action='append', default=[], metavar='YAML',
                         help='params file laid over the learner defaults in every run (see scripts/train)')
+    parser.add_argument('--jobs', type=int, default=1,
+                        help='runs at once, each on a ROS domain of its own: $ROS_DOMAIN_ID, +1, ... (default 1)')
+    parser.add_argument('--extend', metavar='DIR',
+                        help='continue the runs of an earlier, shorter comparison in DIR to --steps (copied into '
+                             '--out, resumed) instead of starting them anew')
     parser.add_argument('--out', help='default: runs/compare-<task>-<reward mode>')
     parser.add_argument('--report-only', action='store_true',
                         help='run nothing: the table and plots of the runs already in --out')
@@ -59,33 +71,119 @@ def main(argv=None) -> int:
     unknown = [n for n in names if n not in VARIANTS]
     if unknown:
         parser.error(f'unknown variants {unknown}; choose from {list(VARIANTS)}')
+    base_domain = int(os.environ.get('ROS_DOMAIN_ID', '0'))
+    if args.jobs < 1 or base_domain + args.jobs - 1 > MAX_DOMAIN:
+        parser.error(f'--jobs {args.jobs} from ROS_DOMAIN_ID {base_domain} needs domains up to '
+                     f'{base_domain + args.jobs - 1}; ROS 2 allows 0-{MAX_DOMAIN}')
     out = Path(args.out or ROOT / 'runs' / f'compare-{args.task}-{args.reward_mode}')
     out.mkdir(parents=True, exist_ok=True)
+    runs = [(name, seed) for seed in range(args.seeds) for name in names]
+    if not args.report_only:
+        todo = [(name, seed) for name, seed in runs if not finished(out / f'{name}-seed{seed}')]
+        try:
+            earlier = {job: earlier_run(out / f'{job[0]}-seed{job[1]}', job[0], args) for job in todo}
+        except ValueError as e:
+            parser.error(str(e))
+        jobs = [(name, seed, prepare(out / f'{name}-seed{seed}', earlier[name, seed])) for name, seed in todo]
+        try:
+            run_all(jobs, out, args, base_domain)
+        except KeyboardInterrupt:
+            print('interrupted: the same command continues the unfinished runs', file=sys.stderr)
+            return 130
     results: dict[str, list[dict]] = {n: [] for n in names}
-    for seed in range(args.seeds):
-        for name in names:
-            options, share = VARIANTS[name]
-            run = out / f'{name}-seed{seed}'
-            if not (run / 'evaluation.json').is_file():
-                if args.report_only:
-                    continue
-                print(f'== {name}, seed {seed}: {int(args.steps * share)} learner steps', flush=True)
-                code = subprocess.call([sys.executable, str(ROOT / 'scripts/lib/train.py'), '--task', args.task,
-                                        '--reward-mode', args.reward_mode, '--steps', str(int(args.steps * share)),
-                                        '--seed', str(seed), '--max-length', str(args.max_length),
-                                        '--eval-episodes', str(args.eval_episodes), '--run-dir', str(run),
-                                        *(a for path in args.learner_params for a in ('--learner-params', path)),
-                                        *options])
-                if code != 0:
-                    print(f'{name} seed {seed} failed (exit {code}); see {run}/logs', file=sys.stderr)
-                    continue
-            summary = json.loads((run / 'summary.json').read_text()) if (run / 'summary.json').is_file() else {}
-            results[name].append({'run': run, 'share': share, 'seed': seed,
+    for name, seed in runs:
+        run = out / f'{name}-seed{seed}'
+        if finished(run):
+            summary = read_json(run / 'summary.json')
+            results[name].append({'run': run, 'share': VARIANTS[name][1], 'seed': seed,
                                   'reached': summary.get('training_success_reached', {}),
                                   'wall_minutes': summary.get('wall_minutes'),
                                   **json.loads((run / 'evaluation.json').read_text())})
     report(results, out, args)
     return 0
+
+
+def finished(run: Path) -> bool:
+    """A run that ended by itself. One stopped by Ctrl-C (it still evaluates) is continued, not reported."""
+    summary = read_json(run / 'summary.json')
+    return (run / 'evaluation.json').is_file() and bool(summary) and not summary.get('interrupted')
+
+
+def earlier_run(run: Path, name: str, args) -> Path | None:
+    """The finished run of the --extend comparison that ``run`` continues, if any; ValueError if it is
+    another task or not shorter."""
+    earlier = Path(args.extend) / run.name if args.extend else None
+    if earlier is None or not finished(earlier) or (run / 'checkpoints' / 'learner.pt').is_file():
+        return None
+    config = read_json(earlier / 'config.json')
+    if (config.get('task'), config.get('reward_mode')) != (args.task, args.reward_mode):
+        raise ValueError(f"--extend: {earlier} is {config.get('task')} ({config.get('reward_mode')}), "
+                         f'not {args.task} ({args.reward_mode})')
+    steps = int(args.steps * VARIANTS[name][1])
+    if config.get('steps', 0) >= steps:
+        raise ValueError(f"--extend: {earlier} already ran {config.get('steps')} learner steps, "
+                         f'not fewer than the {steps} of --steps {args.steps}')
+    return earlier
+
+
+def prepare(run: Path, earlier: Path | None) -> bool:
+    """Get ``run`` ready to start; True if it resumes. A run stopped with a checkpoint resumes; a run of
+    --extend is copied in and resumes; anything else left in ``run`` (a run killed before its first
+    checkpoint) is removed and the run starts anew."""
+    if (run / 'checkpoints' / 'learner.pt').is_file():
+        return True
+    shutil.rmtree(run, ignore_errors=True)
+    if earlier is None:
+        return False
+    shutil.copytree(earlier, run, symlinks=True)
+    for stale in ('evaluation.json', 'summary.json'):     # written again when the continued run ends
+        (run / stale).unlink()
+    return True
+
+
+def run_all(jobs: list[tuple[str, int, bool]], out: Path, args, base_domain: int) -> None:
+    """Run the ``(variant, seed, resume)`` jobs, ``args.jobs`` at a time, each on a ROS domain of its own.
+    With one at a time a run's output is shown; with more, it goes to <out>/logs/<run>.log."""
+    free = list(range(base_domain, base_domain + args.jobs))
+    running: dict[subprocess.Popen, tuple[str, int, int]] = {}
+    try:
+        while jobs or running:
+            while jobs and free:
+                (name, seed, resume), domain = jobs.pop(0), free.pop(0)
+                running[start_run(out / f'{name}-seed{seed}', name, seed, resume, domain, args)] = (name, seed, domain)
+            time.sleep(1.0)
+            for proc, (name, seed, domain) in list(running.items()):
+                if proc.poll() is not None:
+                    del running[proc]
+                    free.append(domain)
+                    ok = proc.returncode == 0
+                    print(f"== {name}, seed {seed}: {'finished' if ok else f'failed (exit {proc.returncode})'}",
+                          file=sys.stdout if ok else sys.stderr, flush=True)
+    except KeyboardInterrupt:      # the runs got the same Ctrl-C: each saves its state, evaluates and ends
+        print('stopping: waiting for the runs to save their state', flush=True)
+        for proc in running:
+            proc.wait()
+        raise
+
+
+def start_run(run: Path, name: str, seed: int, resume: bool, domain: int, args) -> subprocess.Popen:
+    """``scripts/train`` for one run, on ROS domain ``domain``."""
+    options, share = VARIANTS[name]
+    steps = int(args.steps * share)
+    command = [sys.executable, str(ROOT / 'scripts/lib/train.py'), '--task', args.task,
+               '--reward-mode', args.reward_mode, '--steps', str(steps), '--seed', str(seed),
+               '--max-length', str(args.max_length), '--eval-episodes', str(args.eval_episodes), '--run-dir', str(run),
+               *(a for path in args.learner_params for a in ('--learner-params', path)),
+               *(['--resume'] if resume else []), *options]
+    log = run.parent / 'logs' / f'{run.name}.log' if args.jobs > 1 else None
+    print(f"== {name}, seed {seed}: {'continued to ' if resume else ''}{steps} learner steps on ROS domain "
+          f"{domain}{f', output in {log}' if log else ''}", flush=True)
+    env = {**os.environ, 'ROS_DOMAIN_ID': str(domain)}
+    if log is None:
+        return subprocess.Popen(command, env=env)
+    log.parent.mkdir(exist_ok=True)
+    with open(log, 'a') as sink:          # the child holds its own descriptor of the log
+        return subprocess.Popen(command, env=env, stdout=sink, stderr=subprocess.STDOUT)
 
 
 def steps_to(runs: list[dict], level: str) -> str:

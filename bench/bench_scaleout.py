@@ -2,8 +2,9 @@
 
   scripts/bench scaleout [--task lift] [--seconds 60]
 
-Both set-ups train for real (default learner and evolver settings); the rate is transitions entering
-the learner's replay buffer D per second (RL + EA), read from its progress lines over the same window.
+Both set-ups are `scripts/train`'s nodes without the recorder, training for real (default settings); the
+rate is transitions entering the learner's replay buffer D per second (RL + EA), read from its progress
+lines over the same window.
 """
 
 from __future__ import annotations
@@ -17,9 +18,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-CONFIG = ROOT / 'ros2_ws' / 'src'
 sys.path.insert(0, str(ROOT / 'scripts' / 'lib'))
-from train import start, stop  # noqa: E402  (scripts/lib is not a package)
+import graph  # noqa: E402  (scripts/lib is not a package)
+from train import Supervisor  # noqa: E402
 
 
 def buffer_sizes(log: Path) -> list[tuple[float, int]]:
@@ -28,25 +29,25 @@ def buffer_sizes(log: Path) -> list[tuple[float, int]]:
 
 
 def measure(task: str, sims: int, seconds: float, domain: int) -> float:
+    """The main job's learner, evolver and sims (no recorder), unbounded, measured over ``seconds``."""
     os.environ['ROS_DOMAIN_ID'] = str(domain)
-    tmp = Path(tempfile.mkdtemp(prefix=f'erlap-scale{sims}-'))
-    common = ['-p', f'task:={task}']
-    procs = [start(f'sim{k}', 'erlap_sim', 'sim_node', [*common, '-r', f'__ns:=/sim{k}'], tmp)
-             for k in (1, 2)[:sims]]
-    procs.append(start('learner', 'erlap_learner', 'learner_node',
-                       ['--params-file', str(CONFIG / 'erlap_learner/config/learner.yaml'), *common,
-                        '-p', 'sim_namespace:=/sim1', '-p', f'run_dir:={tmp}/run', '-p', 'progress_period:=2.0'], tmp))
-    procs.append(start('evolver', 'erlap_evolver', 'evolver_node',
-                       ['--params-file', str(CONFIG / 'erlap_evolver/config/evolver.yaml'), *common,
-                        '-p', f'sim_namespace:=/sim{sims}', '-p', f'state_path:={tmp}/pop.json'], tmp))
-    log = tmp / 'learner.log'
-    deadline = time.monotonic() + 120
-    while len(buffer_sizes(log)) < 3 and time.monotonic() < deadline:     # past start-up and warm-up
-        time.sleep(1.0)
-    time.sleep(seconds)
-    sizes = buffer_sizes(log)       # read before stopping: the window ends here
-    for p in procs:
-        stop(p)
+    run = Path(tempfile.mkdtemp(prefix=f'erlap-scale{sims}-'))
+    nodes = [n for n in graph.training(run, task, sims=sims) if n.package != 'erlap_recorder']
+    next(n for n in nodes if n.package == 'erlap_learner').params['progress_period'] = 2.0
+    (run / 'logs').mkdir()
+    supervisor = Supervisor(nodes, run / 'logs', max_restarts=0)
+    supervisor.start_all()
+    try:
+        log = run / 'logs' / 'learner.log'
+        deadline = time.monotonic() + 120
+        while len(buffer_sizes(log)) < 3 and time.monotonic() < deadline:     # past start-up and warm-up
+            time.sleep(1.0)
+        time.sleep(seconds)
+        sizes = buffer_sizes(log)       # read before stopping: the window ends here
+    finally:
+        supervisor.stop_all()
+    if len(sizes) < 4:
+        sys.exit(f'the learner reported too little progress to measure; see {run}/logs')
     (t0, d0), (t1, d1) = sizes[2], sizes[-1]
     return (d1 - d0) / (t1 - t0)
 

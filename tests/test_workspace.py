@@ -54,3 +54,12 @@ def test_docker_compose_is_the_node_graph():
     import graph
     assert (ROOT / 'docker' / 'compose.yaml').read_text() == graph.compose(), \
         'docker/compose.yaml is stale: python scripts/lib/graph.py compose > docker/compose.yaml'
+
+
+def test_every_benchmark_program_starts():
+    # a benchmark runs rarely, so an import its refactored neighbours broke would go unseen until then
+    programs = sorted((ROOT / 'bench').glob('bench_*.py'))
+    assert len(programs) >= 7
+    for program in programs:
+        done = subprocess.run([sys.executable, str(program), '--help'], capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0 and 'usage:' in done.stdout, f'{program.name}: {done.stderr[-1500:]}'

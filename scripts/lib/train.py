@@ -20,6 +20,8 @@ import time
 from pathlib import Path
 
 import graph
+from erlap_evolver.frames import GENE_FRAMES
+from erlap_evolver.population import RANKS
 from results import plot_learning_curve, read_episodes, recorded_but_not_in_buffer, time_to_success
 
 ROOT = graph.ROOT
@@ -136,9 +138,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument('--evolver-params', action='append', default=[], metavar='YAML',
                         help='a params file laid over the evolver defaults (repeatable)')
     # these two default to the evolver's params (evolver.yaml, then any --evolver-params file)
-    parser.add_argument('--gene-frame', choices=('object', 'world'),
+    parser.add_argument('--gene-frame', choices=GENE_FRAMES,
                         help="the evolver's genes: object (relative to the scene elements) or world (the paper's)")
-    parser.add_argument('--rank', choices=('fitness', 'success_first'),
+    parser.add_argument('--rank', choices=RANKS,
                         help="what P_s keeps: the fittest (the paper's) or success rate first, then fitness")
     parser.add_argument('--max-length', type=int, default=150, help='cap L on the execution length')
     parser.add_argument('--seed', type=int, default=0)

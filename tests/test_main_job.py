@@ -118,6 +118,31 @@ def test_train_stopped_by_ctrl_c_saves_closes_evaluates_and_summarizes(tmp_path)
     assert not node_processes_of(run), 'nodes outlived scripts/train'
 
 
+def test_compare_keeps_finished_runs_resumes_stopped_ones_and_clears_the_rest(tmp_path):
+    from compare import finished, prepare
+
+    def run_dir(name, interrupted=None, checkpoint=False):
+        run = tmp_path / name
+        (run / 'checkpoints').mkdir(parents=True)
+        if checkpoint:
+            (run / 'checkpoints' / 'learner.pt').write_bytes(b'saved')
+        if interrupted is not None:
+            (run / 'evaluation.json').write_text('{}')
+            (run / 'summary.json').write_text(json.dumps({'interrupted': interrupted}))
+        return run
+
+    done = run_dir('done', interrupted=False, checkpoint=True)
+    stopped = run_dir('stopped', interrupted=True, checkpoint=True)    # Ctrl-C: evaluated, but not to its end
+    killed = run_dir('killed')                                         # died before its first checkpoint
+    assert finished(done) and not finished(stopped) and not finished(killed)
+    assert prepare(stopped, None) is True and (stopped / 'checkpoints' / 'learner.pt').is_file()
+    assert prepare(killed, None) is False and not killed.exists()
+    resumed = tmp_path / 'resumed'
+    assert prepare(resumed, done) is True                              # --extend: a copy goes on
+    assert (resumed / 'checkpoints' / 'learner.pt').read_bytes() == b'saved'
+    assert not (resumed / 'evaluation.json').exists() and (done / 'evaluation.json').is_file()
+
+
 def test_compare_runs_the_variants_at_equal_env_steps_and_reports(tmp_path):
     out = tmp_path / 'compare'
     done = subprocess.run([sys.executable, str(ROOT / 'scripts/lib/compare.py'), '--task', 'reach', '--steps', '400',

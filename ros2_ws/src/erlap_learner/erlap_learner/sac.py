@@ -44,9 +44,11 @@ class SACConfig:
     # per episode, small against the entropy terms at SAC's usual temperatures.
     reward_scale: float = 10.0
     # Per-step value of an absorbing success state, worth success_reward * gamma / (1 - gamma) after a
-    # terminal transition. 0 (default): terminal means terminal, which suits this project's sims, whose
-    # dense success reward already pays for the rest of the horizon. Set it for a driver whose episodes
-    # end on success without that credit, so finishing early is not worth less than hovering.
+    # terminal transition. 0 (default): terminal means terminal. The sims' dense success reward pays the
+    # rest of the horizon, but undiscounted: a state the policy can hold and bootstrap for ever (stack's
+    # lifted cube) can still be worth more than the goal to the critic. config/absorbing_success.yaml
+    # sets 0.13 (BENCHMARKS.md, "Stack at 40,000 env steps"); so does a driver whose episodes end on
+    # success without that credit.
     success_reward: float = 0.0
     # Compute precision of the gradient update's matrix products: 'bfloat16' runs every layer of every
     # network on the CPU's AMX/AVX-512 bf16 units (torch.autocast, products accumulated in float32); weights,

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import json
 import os
 import signal
@@ -35,11 +34,6 @@ def episodes_logged(run) -> int:
         return max(0, len((run / 'episodes.csv').read_text().splitlines()) - 1)
     except FileNotFoundError:
         return 0
-
-
-def read_episodes(run) -> list[dict]:
-    with open(run / 'episodes.csv') as f:
-        return list(csv.DictReader(f))
 
 
 def node_processes_of(run) -> list[str]:
@@ -171,6 +165,7 @@ def test_compare_runs_the_variants_at_equal_env_steps_and_reports(tmp_path):
     domain = int(os.environ['ROS_DOMAIN_ID'])
     assert f'continued to 300 learner steps on ROS domain {domain}' in done.stdout
     assert f'continued to 600 learner steps on ROS domain {domain + 1}' in done.stdout
+    from results import read_episodes
     for name, steps in (('ERLAP', 300), ('MAPLE', 600)):
         before, after = (read_episodes(d / f'{name}-seed0') for d in (out, longer))
         assert after[:len(before)] == before and len(after) > len(before)     # the same episodes, then more

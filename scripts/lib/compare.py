@@ -109,6 +109,11 @@ def finished(run: Path) -> bool:
     return (run / 'evaluation.json').is_file() and bool(summary) and not summary.get('interrupted')
 
 
+def learner_steps(name: str, args) -> int:
+    """The learner's share of the total env steps (ERLAP's evolver runs the rest)."""
+    return int(args.steps * VARIANTS[name][1])
+
+
 def earlier_run(run: Path, name: str, args) -> Path | None:
     """The finished run of the --extend comparison that ``run`` continues, if any; ValueError if it is
     another task or not shorter."""
@@ -119,7 +124,7 @@ def earlier_run(run: Path, name: str, args) -> Path | None:
     if (config.get('task'), config.get('reward_mode')) != (args.task, args.reward_mode):
         raise ValueError(f"--extend: {earlier} is {config.get('task')} ({config.get('reward_mode')}), "
                          f'not {args.task} ({args.reward_mode})')
-    steps = int(args.steps * VARIANTS[name][1])
+    steps = learner_steps(name, args)
     if config.get('steps', 0) >= steps:
         raise ValueError(f"--extend: {earlier} already ran {config.get('steps')} learner steps, "
                          f'not fewer than the {steps} of --steps {args.steps}')
@@ -168,13 +173,12 @@ def run_all(jobs: list[tuple[str, int, bool]], out: Path, args, base_domain: int
 
 def start_run(run: Path, name: str, seed: int, resume: bool, domain: int, args) -> subprocess.Popen:
     """``scripts/train`` for one run, on ROS domain ``domain``."""
-    options, share = VARIANTS[name]
-    steps = int(args.steps * share)
+    steps = learner_steps(name, args)
     command = [sys.executable, str(ROOT / 'scripts/lib/train.py'), '--task', args.task,
                '--reward-mode', args.reward_mode, '--steps', str(steps), '--seed', str(seed),
                '--max-length', str(args.max_length), '--eval-episodes', str(args.eval_episodes), '--run-dir', str(run),
                *(a for path in args.learner_params for a in ('--learner-params', path)),
-               *(['--resume'] if resume else []), *options]
+               *(['--resume'] if resume else []), *VARIANTS[name][0]]
     log = run.parent / 'logs' / f'{run.name}.log' if args.jobs > 1 else None
     print(f"== {name}, seed {seed}: {'continued to ' if resume else ''}{steps} learner steps on ROS domain "
           f"{domain}{f', output in {log}' if log else ''}", flush=True)

@@ -12,7 +12,12 @@ table1:
     cleanup: [CUP, 80000]
     stack: [STA, 60000]
   learner_params:   # task: params files laid over the learner's defaults, for every variant of the task
-    # a held cube is worth more than stacking to a gamma = 0.9 critic unless a success is absorbing
+    # Where the dense reward pays 0.8 or more for holding the object short of the goal (the nut or the peg
+    # over its target, cube A lifted, the second cube carried), holding is worth more to a gamma = 0.9 critic
+    # than finishing unless a success is absorbing: nut_assembly at the defaults held the nut on 2 seeds of 2.
+    nut_assembly: [ros2_ws/src/erlap_learner/config/absorbing_success.yaml]
+    peg_insert: [ros2_ws/src/erlap_learner/config/absorbing_success.yaml]
+    cleanup: [ros2_ws/src/erlap_learner/config/absorbing_success.yaml]
     stack: [ros2_ws/src/erlap_learner/config/absorbing_success.yaml]
   variants:         # variant of scripts/compare: seeds
     ERLAP: 3

@@ -84,6 +84,38 @@ def test_the_grid_runs_only_cells_without_a_record(tmp_path, monkeypatch, capsys
     assert int(td3[td3.index('--rl-steps') + 1]) == spec['tasks']['lift'][1]
 
 
+def test_a_cell_made_with_other_learner_params_is_superseded_and_runs_again(tmp_path, monkeypatch, capsys):
+    (tmp_path / 'results').mkdir()
+    shutil.copy(ROOT / 'results' / 'grid.yaml', tmp_path / 'results' / 'grid.yaml')
+    (tmp_path / 'docs').mkdir()
+    for module in (grid, render_table):
+        monkeypatch.setattr(module, 'ROOT', tmp_path)
+    spec = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')['table1']
+    assert grid.settings(spec, 'stack') == ['absorbing_success.yaml']
+    # seed 0 has a record at the learner's defaults; seed 1 a finished run at them; seed 2 a current record
+    fake_run(tmp_path / 'other')
+    old = grid.build_record(tmp_path / 'other', 'table1', spec, 'stack', 'ERLAP', 0) | {'learner_params': []}
+    grid.write_record(grid.record_path('table1', 'stack', 'ERLAP', 0), old)
+    fake_run(tmp_path / 'runs' / 'table1' / 'stack' / 'ERLAP-seed1')
+    grid.write_record(grid.record_path('table1', 'stack', 'ERLAP', 2),
+                      grid.build_record(tmp_path / 'other', 'table1', spec, 'stack', 'ERLAP', 2))
+    assert grid.main(['table1', '--tasks', 'stack', '--variants', 'ERLAP', '--dry-run']) == 0
+    out = capsys.readouterr().out
+    assert '1 of 3 cells done; 2 to run' in out and 'record made with other learner params, to be set aside' in out
+    assert grid.record_path('table1', 'stack', 'ERLAP', 0).is_file()     # a dry run moves nothing
+    monkeypatch.setattr(grid, 'run_grid', lambda *a: None)
+    assert grid.main(['table1', '--tasks', 'stack', '--variants', 'ERLAP']) == 0
+    assert not grid.record_path('table1', 'stack', 'ERLAP', 0).is_file()
+    assert (tmp_path / 'results' / 'table1' / 'stack' / 'superseded' / 'ERLAP-seed0.json').is_file()
+    assert (tmp_path / 'runs' / 'table1' / 'stack' / 'superseded' / 'ERLAP-seed1' / 'config.json').is_file()
+    assert not (tmp_path / 'runs' / 'table1' / 'stack' / 'ERLAP-seed1').exists()     # it starts anew
+    render_table.render('table1', spec, tmp_path, with_figures=False)
+    table = (tmp_path / 'docs' / 'table1.md').read_text()
+    assert '| ERLAP | — | — | — | — | — | 97.0 ± 0.0 (1) |' in table
+    assert '## Superseded cells' in table
+    assert '(total 2,998) | 12 min | abc1234 | AMD EPYC, float32 | defaults |' in table
+
+
 def test_a_task_s_learner_params_reach_every_variant_of_it():
     spec = render_table.load_grid()['table1']
     stack = grid.train_command(Path('/tmp/run'), spec, 'stack', 'MAPLE', 0, resume=False)

@@ -7,7 +7,9 @@ The grid (tasks with their budgets, variants with their seeds, the paper's figur
 Every (task, variant, seed) cell is a ``scripts/train`` run in runs/<table>/<task>/<variant>-seed<k>; one
 that finished leaves results/<table>/<task>/<variant>-seed<k>.json (evaluation, curves, env steps counted by
 source, steps to 90 %, wall time, commit, CPU) and no bag or checkpoint. A cell with a record is done; one
-stopped part way resumes from its checkpoint; the command can be stopped at any moment and run again.
+stopped part way resumes from its checkpoint; the command can be stopped at any moment (Ctrl-C or SIGTERM) and
+run again. A record or a run made with other learner params than grid.yaml now lays over its task is superseded:
+it moves to a superseded/ folder beside it (the rendered table lists it apart) and the cell runs again.
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -111,6 +115,46 @@ def task_options(spec: dict, task: str) -> list[str]:
     return [a for path in spec.get('learner_params', {}).get(task, []) for a in ('--learner-params', str(ROOT / path))]
 
 
+def settings(spec: dict, task: str) -> list[str]:
+    """The learner params files grid.yaml lays over ``task``, by file name: what a record or a run must match."""
+    return [Path(path).name for path in spec.get('learner_params', {}).get(task, [])]
+
+
+def supersede(path: Path) -> Path:
+    """Move a record or a run directory (with its log) into superseded/ beside it, keeping any moved before."""
+    folder = path.parent / 'superseded'
+    folder.mkdir(exist_ok=True)
+    target, k = folder / path.name, 1
+    while target.exists():
+        target, k = folder / f'{path.stem}.{k}{path.suffix}', k + 1
+    shutil.move(str(path), target)
+    log = path.with_name(f'{path.name}.log')
+    if log.is_file():
+        shutil.move(str(log), target.with_name(f'{target.name}.log'))
+    return target
+
+
+def record_path(table: str, task: str, variant: str, seed: int) -> Path:
+    return ROOT / 'results' / table / task / f'{cell_name(variant, seed)}.json'
+
+
+def current(made_with: dict, spec: dict, task: str) -> bool:
+    """A record or a run config that exists and was made with the learner params grid.yaml lays over its task."""
+    return bool(made_with) and [Path(p).name for p in made_with.get('learner_params') or []] == settings(spec, task)
+
+
+def supersede_stale(table: str, spec: dict, cell: tuple[str, str, int], dry_run: bool) -> None:
+    """Set aside the cell's record and run if they were made with other settings than grid.yaml's now."""
+    task, variant, seed = cell
+    record, run = record_path(table, *cell), ROOT / 'runs' / table / task / cell_name(variant, seed)
+    for path, made_with, what in ((record, record, 'record'), (run, run / 'config.json', 'run')):
+        if made_with.is_file() and not current(read_json(made_with), spec, task):
+            print(f'  {task} {variant} seed {seed}: {what} made with other learner params, '
+                  f'{"to be " if dry_run else ""}set aside in superseded/', flush=True)
+            if not dry_run:
+                supersede(path)
+
+
 def train_command(run: Path, spec: dict, task: str, variant: str, seed: int, resume: bool) -> list[str]:
     options, share = VARIANTS[variant]
     options = [*options, *task_options(spec, task)]
@@ -118,6 +162,15 @@ def train_command(run: Path, spec: dict, task: str, variant: str, seed: int, res
     return [sys.executable, str(ROOT / 'scripts/lib/train.py'), '--task', task, '--reward-mode', spec['reward_mode'],
             '--rl-steps', str(steps), '--seed', str(seed), '--run-dir', str(run), *(['--resume'] if resume else []),
             *options]
+
+
+terminated = False
+
+
+def stop_on_sigterm(signum, frame) -> None:
+    global terminated
+    terminated = True
+    raise KeyboardInterrupt
 
 
 def run_grid(table: str, spec: dict, todo: list[tuple[str, str, int]], jobs: int, base_domain: int) -> None:
@@ -145,7 +198,7 @@ def run_grid(table: str, spec: dict, todo: list[tuple[str, str, int]], jobs: int
                 free.append(domain)
                 run = ROOT / 'runs' / table / task / cell_name(variant, seed)
                 if proc.returncode == 0 and finished(run):
-                    write_record(ROOT / 'results' / table / task / f'{cell_name(variant, seed)}.json',
+                    write_record(record_path(table, task, variant, seed),
                                  build_record(run, table, spec, task, variant, seed))
                     print(f'== {task} {variant} seed {seed}: done in {(time.monotonic() - t0) / 60:.0f} min, '
                           'record written', flush=True)
@@ -153,8 +206,11 @@ def run_grid(table: str, spec: dict, todo: list[tuple[str, str, int]], jobs: int
                 else:
                     print(f'== {task} {variant} seed {seed}: failed (exit {proc.returncode}); see its log',
                           file=sys.stderr, flush=True)
-    except KeyboardInterrupt:          # the runs got the same Ctrl-C: each saves its state and ends
+    except KeyboardInterrupt:          # each run saves its state and ends
         print('stopping: the runs save their state; the same command continues them', flush=True)
+        if terminated:                 # a Ctrl-C reached the runs too; a SIGTERM reached only this process
+            for proc in running:
+                proc.send_signal(signal.SIGINT)
         for proc in running:
             proc.wait()
         raise
@@ -174,12 +230,14 @@ def main(argv=None) -> int:
         print(render(args.table, spec, ROOT))
         return 0
     chosen = cells(spec, args.tasks and args.tasks.split(','), args.variants and args.variants.split(','))
-    todo = [c for c in chosen if not (ROOT / 'results' / args.table / c[0] / f'{cell_name(*c[1:])}.json').is_file()]
+    for cell in chosen:
+        supersede_stale(args.table, spec, cell, args.dry_run)
+    todo = [c for c in chosen if not current(read_json(record_path(args.table, *c)), spec, c[0])]
     # a run that finished but whose record is missing (the command was stopped in between) only needs one
     for task, variant, seed in list(todo):
         run = ROOT / 'runs' / args.table / task / cell_name(variant, seed)
-        if finished(run):
-            write_record(ROOT / 'results' / args.table / task / f'{cell_name(variant, seed)}.json',
+        if finished(run) and current(read_json(run / 'config.json'), spec, task):
+            write_record(record_path(args.table, task, variant, seed),
                          build_record(run, args.table, spec, task, variant, seed))
             todo.remove((task, variant, seed))
     print(f'{args.table}: {len(chosen) - len(todo)} of {len(chosen)} cells done; {len(todo)} to run '
@@ -189,6 +247,7 @@ def main(argv=None) -> int:
     if args.dry_run or not todo:
         render(args.table, spec, ROOT)
         return 0
+    signal.signal(signal.SIGTERM, stop_on_sigterm)
     try:
         run_grid(args.table, spec, todo, args.jobs, int(os.environ.get('ROS_DOMAIN_ID', '0')))
     except KeyboardInterrupt:

@@ -165,8 +165,12 @@ def render(table: str, spec: dict, root: Path = ROOT, with_figures: bool = True)
     lines += [success_row(v, spec, records) for v in spec['variants']]
     overlays = spec.get('learner_params', {})
     if overlays:
-        lines += ['', 'Laid over the learner\'s defaults for every variant of the task: ' + '; '.join(
-            f'{task}: ' + ', '.join(f'`{path}`' for path in paths) for task, paths in overlays.items()) + '.']
+        by_file: dict[str, list[str]] = {}
+        for task, paths in overlays.items():
+            for path in paths:
+                by_file.setdefault(path, []).append(task)
+        lines += ['', 'Laid over the learner\'s defaults for every variant of a task: ' + '; '.join(
+            f'`{path}` on {", ".join(tasks)}' for path, tasks in by_file.items()) + '.']
     lines += ['', "The paper's figures (robosuite / its own sim and budgets):", '', header[:-2] + ' | average |',
               rule + '---|']
     lines += [f'| {v} (paper) | ' + ' | '.join(f'{x:g}' for x in xs) + f' | {np.mean(xs):.2f} |'
@@ -183,6 +187,13 @@ def render(table: str, spec: dict, root: Path = ROOT, with_figures: bool = True)
               '| commit | CPU, update precision |', '|---|---|---|---|---|---|---|---|---|']
     order = {t: k for k, t in enumerate(tasks)}
     lines += [cell_line(r) for r in sorted(records, key=lambda r: (order.get(r['task'], 99), r['variant'], r['seed']))]
+    superseded = [json.loads(p.read_text()) for p in sorted((root / 'results' / table).glob('*/superseded/*.json'))]
+    if superseded:
+        lines += ['', '## Superseded cells', '', 'Made with other learner params than the task has now, so '
+                  'outside the tables above; kept as what those settings gave.', '',
+                  '| task | variant | seed | evaluation | to 90 % | env steps rl / p_s / p_d | wall | commit | '
+                  'CPU, update precision | learner params |', '|---' * 10 + '|']
+        lines += [cell_line(r)[:-1] + f"| {', '.join(r.get('learner_params') or ['defaults'])} |" for r in superseded]
     out = root / 'docs' / f'{table}.md'
     out.write_text('\n'.join(lines) + '\n')
     if README_BEGIN in ((root / 'README.md').read_text() if (root / 'README.md').is_file() else ''):

@@ -3,10 +3,11 @@ how the bag and the final replay buffer D account for each other."""
 
 from __future__ import annotations
 
-import csv
 import json
 import subprocess
 from pathlib import Path
+
+from erlap_learner.episode_log import read_episode_log
 
 
 def git_commit(root: Path) -> str:
@@ -29,14 +30,7 @@ def read_json(path: Path) -> dict:
 
 
 def read_episodes(run: Path) -> list[dict]:
-    try:
-        with open(run / 'episodes.csv') as f:
-            rows = list(csv.DictReader(f))
-    except FileNotFoundError:
-        return []
-    for row in rows:
-        row.setdefault('rl_steps', row.get('env_steps'))     # the column's older name
-    return rows
+    return read_episode_log(run / 'episodes.csv')
 
 
 def time_to_success(rows: list[dict], levels=(0.9, 0.95), window: int = 100) -> dict:

@@ -42,6 +42,7 @@ from erlap_msgs.srv import InstantiatePrimitive
 from rclpy.node import Node
 
 from . import checkpoint
+from .episode_log import COLUMNS, read_episode_log
 from .learner import EpisodeAborted, Learner, LearnerConfig, RateMeter
 from .sac import SACConfig
 from .td3 import TD3Config
@@ -173,16 +174,9 @@ class LearnerNode(Node):
         """episodes.csv, continued after a resume: rows of episodes after the checkpoint are dropped (those
         episodes run again), so every episode number appears once."""
         path, c = self.run_dir / 'episodes.csv', self.learner.counters
-        # rl_steps: the learner's RL primitives; evolver_steps: the evolver's transitions D holds by then (env steps
-        # of either source; older runs named rl_steps env_steps)
-        header = ['episode', 'rl_steps', 'evolver_steps', 'low_level_steps', 'return', 'success', 'primitives',
-                  'wall_s']
         kept = []
-        if c.episodes > 0 and path.is_file():
-            with open(path, newline='') as f:
-                rows = list(csv.DictReader(f))
-            for r in rows:
-                r.setdefault('rl_steps', r.get('env_steps'))       # the column's older name
+        if c.episodes > 0:
+            rows = read_episode_log(path)
             kept = [r for r in rows if int(r['episode']) <= c.episodes]
             if len(kept) < len(rows):
                 redone = int(rows[-1]['rl_steps']) - c.rl_steps
@@ -190,8 +184,8 @@ class LearnerNode(Node):
                                        'and are redone')
         log_file = open(path, 'w', newline='', buffering=1)
         self.episode_log = csv.writer(log_file)
-        self.episode_log.writerow(header)
-        self.episode_log.writerows([r.get(h) or '' for h in header] for r in kept)   # older files: no evolver_steps
+        self.episode_log.writerow(COLUMNS)
+        self.episode_log.writerows([r.get(h) or '' for h in COLUMNS] for r in kept)   # older files: no evolver_steps
         return log_file
 
     def run(self) -> None:

@@ -85,7 +85,7 @@ def test_grasp_holds_the_cube_by_friction_while_lifting(lift_env):
     assert oracle_episode(lift_env, 3).success
     # no weld or mocap: the cube is a free body held only by the two pad contacts
     assert lift_env.model.neq == 0 and lift_env.model.nmocap == 0
-    assert lift_env.task.grasped(lift_env.data, lift_env.task.cube_geoms)
+    assert lift_env.task.grasped(lift_env.data, lift_env.task.carried_geoms)
 
 
 @pytest.mark.parametrize('ptype, params, code', [
@@ -215,7 +215,7 @@ def test_a_cube_thrown_up_without_a_grasp_is_not_lifted():
     env = PrimitiveEnv(task='lift')
     env.reset(1019)
     result = env.step(prim.GRASP, [0.2188, -0.1456, -0.7968, 0.3380])
-    assert env.task.lifted(env.data) and not env.task.grasped(env.data, env.task.cube_geoms)
+    assert env.task.lifted(env.data) and not env.task.grasped(env.data, env.task.carried_geoms)
     assert not result.success
 
 

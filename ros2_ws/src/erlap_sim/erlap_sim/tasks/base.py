@@ -87,7 +87,8 @@ class Task:
     extra_layout: tuple[tuple[str, int, str], ...] = ()   # (name, size, unit) of extra_observation
     # TRAPs: the task's skill as a formula of linear temporal logic (erlap_sim/ltl.py) over the propositions
     # that ``propositions`` finds true; ``goal`` is the task's success. A task with one object to carry names
-    # it here and gets grasped (in the gripper) and carried (held 3 cm above where it was placed).
+    # it here and gets grasped (in the gripper) and carried (held 3 cm above where it was placed), and its
+    # geoms as self.carried_geoms for grasped(data, geoms).
     formula = 'F(grasped & F(carried & F goal))'
     carried_object = ''
     carry_rise = 0.03
@@ -100,7 +101,7 @@ class Task:
         self.grip_site = model.site('grip').id
         self._fromto = np.zeros(6)
         self.rest_z: dict[str, float] = {}
-        self._carried_geoms = self.geoms_of(self.carried_object) if self.carried_object else set()
+        self.carried_geoms = self.geoms_of(self.carried_object) if self.carried_object else set()
 
     # -- helpers ------------------------------------------------------------------------------
     def geoms_of(self, body: str) -> set[int]:
@@ -178,7 +179,7 @@ class Task:
     def propositions(self, data: mujoco.MjData) -> set[str]:
         """The propositions of ``formula`` that hold now."""
         true = {'goal'} if self.success(data) else set()
-        if self.carried_object and self.grasped(data, self._carried_geoms):
+        if self.carried_object and self.grasped(data, self.carried_geoms):
             true.add('grasped')
             if self.raised(data, self.carried_object):
                 true.add('carried')

@@ -20,7 +20,6 @@ class Lift(Task):
 
     def __init__(self, model):
         super().__init__(model)
-        self.cube_geoms = self.geoms_of('cube')
         self.cube_geom = model.geom('cube').id
         self.half = 0.021
 
@@ -38,14 +37,14 @@ class Lift(Task):
         if self.success(data):
             return 1.0
         reward = tanh_reach(np.linalg.norm(self.grip(data) - self.pos(data, 'cube')))
-        if self.grasped(data, self.cube_geoms):
+        if self.grasped(data, self.carried_geoms):
             reward += 0.25
         return reward / 2.25
 
     def success(self, data):
         # held, not just high: a grasp that pinches the cube's edge against the table can make MuJoCo's
         # contact solver throw it upward, which robosuite's height-only test would count
-        return self.lifted(data) and self.grasped(data, self.cube_geoms)
+        return self.lifted(data) and self.grasped(data, self.carried_geoms)
 
     def oracle(self, env, obs):
         cube, quat = field(env, obs, 'cube_pos'), field(env, obs, 'cube_quat')

@@ -19,10 +19,6 @@ class LiftCan(Task):
     half_height = 0.04
     lift_height = 0.04
 
-    def __init__(self, model):
-        super().__init__(model)
-        self.can_geoms = self.geoms_of('can')
-
     def reset(self, model, data, rng):
         xy = rng.uniform(-0.04, 0.04, size=2)
         self.place(data, 'can', (xy[0], xy[1], TABLE_Z + self.half_height), rng.uniform(-math.pi, math.pi))
@@ -32,13 +28,13 @@ class LiftCan(Task):
         if self.success(data):
             return 1.0
         reward = tanh_reach(np.linalg.norm(self.grip(data) - self.pos(data, 'can')))
-        if self.grasped(data, self.can_geoms):
+        if self.grasped(data, self.carried_geoms):
             reward += 0.25
         return reward / 2.25
 
     def success(self, data):
         lifted = self.pos(data, 'can')[2] - self.half_height > TABLE_Z + self.lift_height
-        return lifted and self.grasped(data, self.can_geoms)
+        return lifted and self.grasped(data, self.carried_geoms)
 
     def oracle(self, env, obs):
         can = field(env, obs, 'can_pos')

@@ -23,10 +23,6 @@ class NutAssembly(Task):
     nut_half = 0.008
     extra_layout = (('peg_pos', 3, 'm'), ('nut_handle_pos', 3, 'm'))
 
-    def __init__(self, model):
-        super().__init__(model)
-        self.nut_geoms = self.geoms_of('nut')
-
     def reset(self, model, data, rng):
         self.place(data, 'nut', (rng.uniform(-0.1, 0.02), rng.uniform(-0.15, -0.06), TABLE_Z + self.nut_half),
                    rng.uniform(-math.pi / 4, math.pi / 4))
@@ -43,7 +39,7 @@ class NutAssembly(Task):
         if self.success(data):
             return 1.0
         p = self.pos(data, 'nut')
-        grasped = self.grasped(data, self.nut_geoms)
+        grasped = self.grasped(data, self.carried_geoms)
         r = 0.2 * tanh_reach(np.linalg.norm(self.grip(data) - self.handle(data)))
         if grasped:
             r = 0.4
@@ -54,7 +50,7 @@ class NutAssembly(Task):
         return r
 
     def success(self, data):
-        return self.around_peg(data) and not self.grasped(data, self.nut_geoms)
+        return self.around_peg(data) and not self.grasped(data, self.carried_geoms)
 
     def extra_observation(self, data):
         return np.array([*self.peg, self.peg_top, *self.handle(data)])

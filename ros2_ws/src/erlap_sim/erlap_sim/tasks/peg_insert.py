@@ -21,10 +21,6 @@ class PegInsert(Task):
     depth = 0.02
     extra_layout = (('hole_pos', 3, 'm'),)
 
-    def __init__(self, model):
-        super().__init__(model)
-        self.peg_geoms = self.geoms_of('peg')
-
     def reset(self, model, data, rng):
         self.place(data, 'peg', (rng.uniform(-0.08, 0.08), rng.uniform(-0.15, -0.06), TABLE_Z + self.peg_half), 0.0)
 
@@ -43,7 +39,7 @@ class PegInsert(Task):
         if self.success(data):
             return 1.0
         p = self.pos(data, 'peg')
-        grasped = self.grasped(data, self.peg_geoms)
+        grasped = self.grasped(data, self.carried_geoms)
         r = 0.2 * tanh_reach(np.linalg.norm(self.grip(data) - p))
         if grasped:
             r = 0.4

@@ -32,10 +32,6 @@ class PickPlace(Task):
     can_half_height = 0.035
     extra_layout = (('bin_pos', 3, 'm'),)
 
-    def __init__(self, model):
-        super().__init__(model)
-        self.can_geoms = self.geoms_of('can')
-
     def reset(self, model, data, rng):
         self.place(data, 'can', (rng.uniform(-0.08, 0.08), rng.uniform(-0.18, -0.08),
                                  TABLE_Z + self.can_half_height), 0.0)
@@ -47,7 +43,7 @@ class PickPlace(Task):
         # robosuite PickPlace stages: reach 0.1, grasp 0.35, lift 0.35 + 0.35 toward the bin; success 1
         p = self.pos(data, 'can')
         r_reach = 0.1 * tanh_reach(np.linalg.norm(self.grip(data) - p))
-        grasped = self.grasped(data, self.can_geoms)
+        grasped = self.grasped(data, self.carried_geoms)
         r_grasp = 0.35 if grasped else 0.0
         r_lift = 0.0
         if grasped and p[2] - self.can_half_height > TABLE_Z + 0.03:
@@ -55,7 +51,7 @@ class PickPlace(Task):
         return 1.0 if self.success(data) else max(r_reach, r_grasp, r_lift)
 
     def success(self, data):
-        return self.in_bin(data) and not self.grasped(data, self.can_geoms)
+        return self.in_bin(data) and not self.grasped(data, self.carried_geoms)
 
     def extra_observation(self, data):
         return np.array([*BIN_CENTER, TABLE_Z])

@@ -27,7 +27,6 @@ class PutIntoDrawer(Task):
 
     def __init__(self, model):
         super().__init__(model)
-        self.cube_geoms = self.geoms_of('cube')
         self.drawer_body = model.body('drawer').id
         self.drawer_qpos = model.jnt_qposadr[model.joint('drawer').id]
 
@@ -47,7 +46,7 @@ class PutIntoDrawer(Task):
                            self.wall_top)
 
     def success(self, data):
-        return self.in_drawer(data) and not self.grasped(data, self.cube_geoms)
+        return self.in_drawer(data) and not self.grasped(data, self.carried_geoms)
 
     def extra_observation(self, data):
         """The middle of the drawer's exposed part (in front of the housing), and how far it is open."""

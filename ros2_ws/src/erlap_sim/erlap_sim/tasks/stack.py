@@ -19,7 +19,7 @@ class Stack(Task):
 
     def __init__(self, model):
         super().__init__(model)
-        self.a_geoms, self.b_geoms = self.geoms_of('cube_a'), self.geoms_of('cube_b')
+        self.b_geoms = self.geoms_of('cube_b')
         self.half_a, self.half_b = 0.02, 0.025
 
     def reset(self, model, data, rng):
@@ -32,14 +32,14 @@ class Stack(Task):
 
     def stacked(self, data) -> bool:
         a, b = self.pos(data, 'cube_a'), self.pos(data, 'cube_b')
-        return (self.touching(data, self.a_geoms, self.b_geoms) and a[2] > b[2] + self.half_b
-                and not self.grasped(data, self.a_geoms))
+        return (self.touching(data, self.carried_geoms, self.b_geoms) and a[2] > b[2] + self.half_b
+                and not self.grasped(data, self.carried_geoms))
 
     def dense_reward(self, data):
         # robosuite Stack stages: reach 0.25 (+0.25 grasped), lift 1.0 (+0.5 toward B), stack 2.0
         a, b = self.pos(data, 'cube_a'), self.pos(data, 'cube_b')
         r_reach = 0.25 * tanh_reach(np.linalg.norm(self.grip(data) - a))
-        if self.grasped(data, self.a_geoms):
+        if self.grasped(data, self.carried_geoms):
             r_reach += 0.25
         r_lift = 0.0
         if a[2] - self.half_a > TABLE_Z + 0.04:

@@ -35,7 +35,7 @@ def driver(request, launch, ros):
     if EXTERNAL is None:
         launch(*LOCAL[request.param], '--ros-args', '-p', 'task:=lift', '-r', '__ns:=/contract')
     ns = (EXTERNAL or '/contract').rstrip('/')
-    return {'ns': ns, 'reset': ros.service(ResetEpisode, f'{ns}/reset_episode', timeout=60),
+    return {'ns': ns, 'kind': request.param, 'reset': ros.service(ResetEpisode, f'{ns}/reset_episode', timeout=60),
             'step': ros.service(StepPrimitive, f'{ns}/step_primitive'),
             'action': ros.action(ExecutePrimitive, f'{ns}/execute_primitive')}
 
@@ -130,22 +130,62 @@ def test_malformed_requests_get_their_error_codes_and_move_nothing(ros, driver):
     assert ok.error_code == PrimitiveResult.OK and ok.episode_length == p.execution_length
 
 
+def run_to_the_end(ros, driver, spec, session=SESSION):
+    """Small moves of the shortest primitive until the episode ends; (the last length run, the last result)."""
+    shortest = min(spec.primitives, key=lambda p: p.execution_length)
+    rng = np.random.default_rng(0)
+    length, last = 0, None
+    for _ in range(spec.max_execution_length // shortest.execution_length + 2):
+        last = step(ros, driver, shortest.type, rng.uniform(-0.2, 0.2, len(shortest.low)), session)
+        if last.error_code != PrimitiveResult.OK or last.terminal or last.truncated:
+            break
+        length = last.episode_length
+    return length, last
+
+
 def test_the_cap_ends_the_episode_and_nothing_runs_after_it(ros, driver):
     spec = reset(ros, driver).spec
     shortest = min(spec.primitives, key=lambda p: p.execution_length)
     dim = len(shortest.low)
-    rng = np.random.default_rng(0)
-    length, last = 0, None
-    for _ in range(spec.max_execution_length // shortest.execution_length + 2):
-        last = step(ros, driver, shortest.type, rng.uniform(-0.2, 0.2, dim))
-        if last.error_code != PrimitiveResult.OK or last.terminal or last.truncated:
-            break
-        length = last.episode_length
+    length, last = run_to_the_end(ros, driver, spec)
     assert last.error_code in (PrimitiveResult.OK, PrimitiveResult.CAP_EXCEEDED)
     assert last.terminal or last.truncated or last.error_code == PrimitiveResult.CAP_EXCEEDED
     assert max(length, last.episode_length) <= spec.max_execution_length
     after = step(ros, driver, shortest.type, np.zeros(dim))
     assert after.error_code == PrimitiveResult.EPISODE_OVER
+
+
+def test_a_second_session_has_a_world_of_its_own_or_waits_its_turn_on_the_arm(ros, driver):
+    """A simulator may give each session a world; a driver with one arm serves their episodes in turn: a
+    reset is answered ARM_BUSY while another session's episode runs, and SimClient's reset waits for it."""
+    from erlap_core.sim_client import SimClient
+    spec = reset(ros, driver).spec
+    other = f'{SESSION}-other'
+    answer = ros.call(driver['reset'], ResetEpisode.Request(session=other, seed=2))
+    assert answer.error_code == {'sim': PrimitiveResult.OK, 'skeleton': PrimitiveResult.ARM_BUSY}.get(
+        driver['kind'], answer.error_code), answer.error_message
+    if answer.error_code == PrimitiveResult.OK:                  # a world of its own: the two are independent
+        p = spec.primitives[0]
+        assert step(ros, driver, p.type, np.zeros(len(p.low)), other).episode_length == p.execution_length
+        assert step(ros, driver, p.type, np.zeros(len(p.low))).episode_length == p.execution_length
+        return
+    assert answer.error_code == PrimitiveResult.ARM_BUSY and SESSION in answer.error_message
+    assert step(ros, driver, spec.primitives[0].type, np.zeros(len(spec.primitives[0].low))).error_code \
+        == PrimitiveResult.OK                                    # the first session's episode goes on
+    ended = threading.Event()
+
+    def end_first_episode():
+        run_to_the_end(ros, driver, spec)
+        ended.set()
+
+    worker = threading.Thread(target=end_first_episode)
+    client = SimClient(ros.node, other, namespace=driver['ns'], timeout=60.0)
+    worker.start()
+    obs, _ = client.reset(2)                                     # waits its turn
+    assert ended.is_set() and len(obs) == spec.observation_dim
+    worker.join()
+    mine = ros.call(driver['reset'], ResetEpisode.Request(session=SESSION, seed=1))
+    assert mine.error_code == PrimitiveResult.ARM_BUSY and other in mine.error_message
 
 
 def test_action_gives_feedback_per_control_step_and_honours_cancel(ros, driver):

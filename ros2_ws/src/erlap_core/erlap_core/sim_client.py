@@ -9,6 +9,7 @@ Primitives go either through the ``step_primitive`` service (the fast path in si
 from __future__ import annotations
 
 import threading
+import time
 
 import numpy as np
 from erlap_msgs.action import ExecutePrimitive
@@ -22,6 +23,9 @@ from .experience import EnvInfo, StepOutcome
 from .messages import floats, info_from_spec
 
 INTERFACES = ('service', 'action')
+# A driver with one arm for several sessions answers a reset ARM_BUSY while another session's episode runs
+# (at most L = 150 control steps, 7.5 s at 20 Hz, plus its reset): ask again every ARM_POLL s, for ARM_WAIT s.
+ARM_POLL, ARM_WAIT = 0.05, 120.0
 # The parameters every node with a sim session declares, with their defaults (the session's differs).
 SIM_PARAMETERS = {
     'task': 'lift',                # task the sessions reset to
@@ -95,14 +99,30 @@ class SimClient:
         """A new episode in this session (a negative seed: the sim's next placement); (observation, info)."""
         request = ResetEpisode.Request(session=self.session, task=self.task, reward_mode=self.reward_mode,
                                        seed=int(seed), library=self.library)
-        response = call_service_retrying(self.reset_client, request, self.timeout, self.reset_retry,
-                                         on_retry=self._log_retry, spin=self.spin)
+        deadline = time.monotonic() + ARM_WAIT
+        while True:
+            response = call_service_retrying(self.reset_client, request, self.timeout, self.reset_retry,
+                                             on_retry=self._log_retry, spin=self.spin)
+            if response.error_code != PrimitiveResult.ARM_BUSY:
+                break
+            if time.monotonic() > deadline:
+                raise ConnectionError(f'no turn on the arm in {ARM_WAIT:g} s: {response.error_message}')
+            self._pause(ARM_POLL)
         if response.error_code != PrimitiveResult.OK:
             raise ValueError(f'the sim refused to reset: {response.error_message}')
         if self.info is None or self.spec != response.spec:
             self.spec = response.spec
             self.info = info_from_spec(response.spec, self.library or 'primitives')
         return np.asarray(response.observation, np.float32), self.info
+
+    def _pause(self, seconds: float) -> None:
+        """Wait, serving this node's callbacks meanwhile where this thread is the one that spins them."""
+        if self.spin is None:
+            time.sleep(seconds)
+            return
+        end = time.monotonic() + seconds
+        while (left := end - time.monotonic()) > 0:
+            self.spin.spin_once(timeout_sec=left)
 
     def _log_retry(self, attempt: int, waited: float) -> None:
         self.node.get_logger().warn(f'reset_episode: no answer in {waited:g} s (attempt {attempt}); asking again',

@@ -13,7 +13,9 @@ hardware, so that tests/test_driver_contract.py runs against this node end to en
     ros2 run erlap_driver_skeleton driver_node --ros-args -r __ns:=/my_arm
     ERLAP_DRIVER_NAMESPACE=/my_arm ERLAP_DRIVER_SESSION=arm scripts/test tests/test_driver_contract.py
 
-One arm serves one episode at a time: the node takes one session (``max_sessions`` 1).
+One arm serves every session (the learner's and the evolver's), one episode at a time (``lease.py``):
+each session has a twin of its own, and a reset waits its turn (``ARM_BUSY``) while another session's
+episode runs.
 """
 
 from __future__ import annotations
@@ -23,11 +25,16 @@ from typing import Protocol
 
 import mujoco
 import numpy as np
+from erlap_msgs.msg import PrimitiveResult
 from erlap_sim.controller import ArmController
-from erlap_sim.env import CONTROL_PERIOD, EnvConfig, PrimitiveEnv
+from erlap_sim.env import CONTROL_PERIOD, EnvConfig, ErrorCode, PrimitiveEnv, PrimitiveError
 from erlap_sim.sim_node import SimNode
 from erlap_sim.sim_node import main as serve
-from rclpy.parameter import Parameter
+
+from .lease import ArmLease
+
+# answers after which a session's episode is over and the arm free for the next session
+ENDS_EPISODE = {ErrorCode.EPISODE_OVER, ErrorCode.CAP_EXCEEDED, ErrorCode.CANCELED, ErrorCode.INTERNAL_ERROR}
 
 
 class Arm(Protocol):
@@ -113,20 +120,39 @@ class LoopbackArm:
 
 
 class DriverNode(SimNode):
-    """The sim node's interfaces over ``connect``'s robot."""
+    """The sim node's interfaces over ``connect``'s robot, shared by the sessions one episode at a time."""
 
     def __init__(self):
         super().__init__()
-        if self.get_parameter('max_sessions').value > 1:
-            self.set_parameters([Parameter('max_sessions', value=1)])      # one arm, one episode at a time
+        # s without a request after which a session's client counts as gone: it loses the arm or its turn
+        self.declare_parameter('arm_idle_timeout', 30.0)
+        self.lease = ArmLease(float(self.get_parameter('arm_idle_timeout').value))
+        self.robot: tuple[Arm, Perception] | None = None
+        self.robot_task = ''
 
     def connect(self, config: EnvConfig) -> tuple[Arm, Perception]:
-        """The robot for a session: a real driver returns its arm's and its perception's clients here."""
+        """The robot, once: a real driver returns its arm's and its perception's clients here."""
         loopback = LoopbackArm(config)
         return loopback, loopback
 
     def make_env(self, config: EnvConfig) -> PrimitiveEnv:
-        return TwinEnv(config, *self.connect(config))
+        if self.robot is None:
+            self.robot, self.robot_task = self.connect(config), config.task
+        elif config.task != self.robot_task:
+            raise PrimitiveError(ErrorCode.BAD_REQUEST, f'this arm is set up for {self.robot_task!r}, '
+                                 f'not {config.task!r}')
+        return TwinEnv(config, *self.robot)
+
+    def admit(self, session: str) -> None:
+        holder = self.lease.acquire(session)
+        if holder is not None:
+            raise PrimitiveError(ErrorCode.ARM_BUSY, f'the arm is busy with session {holder!r}; reset again soon')
+
+    def after_step(self, session: str, result: PrimitiveResult) -> None:
+        if result.terminal or result.truncated or result.error_code in ENDS_EPISODE:
+            self.lease.release(session)
+        else:
+            self.lease.heard(session)
 
 
 def main(args=None):

@@ -12,6 +12,7 @@ uint8 CANCELED=8            # the goal was canceled mid-execution; the episode i
 uint8 INTERNAL_ERROR=9      # the simulator or driver failed; see error_message
 uint8 UNKNOWN_TASK=10       # ResetEpisode named a task this node does not serve
 uint8 BAD_REQUEST=11        # any other malformed request (e.g. unknown reward mode)
+uint8 ARM_BUSY=12           # a driver with one arm: another session's episode holds it; reset again soon
 
 uint8 error_code            # OK or one of the codes above
 string error_message        # human-readable reason when error_code != OK

@@ -45,6 +45,7 @@ class ErrorCode(IntEnum):
     INTERNAL_ERROR = 9
     UNKNOWN_TASK = 10
     BAD_REQUEST = 11
+    ARM_BUSY = 12
 
 
 class PrimitiveError(Exception):

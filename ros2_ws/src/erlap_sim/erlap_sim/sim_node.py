@@ -141,6 +141,7 @@ class SimNode(Node):
                     start = int(self._param('seed')) + 1_000_003 * len(self._sessions)
                     session = Session(self.make_env(config), threading.Lock(), start)
                     self._sessions[name] = session
+            self.admit(name)
             with session.lock:
                 env = session.env
                 if env.config != config:      # another task, mode, library, cap or workspace
@@ -158,7 +159,8 @@ class SimNode(Node):
             response.error_code = PrimitiveResult.OK
         except PrimitiveError as err:
             response.error_code, response.error_message = int(err.code), err.message
-            self.get_logger().warning(f'reset_episode({name!r}): {err.message}')
+            if err.code != ErrorCode.ARM_BUSY:       # a client waiting its turn asks many times
+                self.get_logger().warning(f'reset_episode({name!r}): {err.message}')
         except Exception as err:  # the node keeps serving whatever happens
             response.error_code = PrimitiveResult.INTERNAL_ERROR
             response.error_message = f'{type(err).__name__}: {err}'
@@ -172,7 +174,7 @@ class SimNode(Node):
             return PrimitiveResult(error_code=PrimitiveResult.UNKNOWN_SESSION,
                                    error_message=f'unknown session {name!r}: call reset_episode first')
         with session.lock:
-            env = session.env
+            env, failed = session.env, False
             try:
                 result = result_to_msg(env.step(int(primitive.type), np.asarray(primitive.params, dtype=float),
                                                 on_control_step))
@@ -181,12 +183,21 @@ class SimNode(Node):
                                          observation=env.observation.tolist(), episode_length=env.episode_length,
                                          truncated=err.code == ErrorCode.CAP_EXCEEDED)
             except Exception as err:
-                env.done = True
+                env.done, failed = True, True
                 self.get_logger().error(f'primitive in session {name!r} failed:\n{traceback.format_exc()}')
-                return PrimitiveResult(error_code=PrimitiveResult.INTERNAL_ERROR,
-                                       error_message=f'{type(err).__name__}: {err}; the episode is over')
-            self._publish_state(name, env)
+                result = PrimitiveResult(error_code=PrimitiveResult.INTERNAL_ERROR,
+                                         error_message=f'{type(err).__name__}: {err}; the episode is over')
+            if not failed:
+                self._publish_state(name, env)
+        self.after_step(name, result)
         return result
+
+    # -- hooks of a driver with one arm for all sessions (the sim gives each session a world of its own)
+    def admit(self, session: str) -> None:
+        """Before a session's reset: raise PrimitiveError(ARM_BUSY) while another session's episode holds the arm."""
+
+    def after_step(self, session: str, result: PrimitiveResult) -> None:
+        """After each primitive request of a session, answered with ``result``."""
 
     def _on_step(self, request: StepPrimitive.Request, response: StepPrimitive.Response):
         response.result = self._execute(request.session, request.primitive)

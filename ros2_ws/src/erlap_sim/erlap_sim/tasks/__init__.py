@@ -13,9 +13,10 @@ from .peg_insert import PegInsert
 from .pick_place import PickPlace
 from .put_into_drawer import PutIntoDrawer
 from .reach import Reach
+from .reach_near import ReachNear
 from .stack import Stack
 
 TASKS: dict[str, type[Task]] = {t.name: t for t in (Reach, Lift, Stack, PickPlace, NutAssembly, PegInsert,
-                                                    Cleanup, PutIntoDrawer, LiftCan)}
+                                                    Cleanup, PutIntoDrawer, LiftCan, ReachNear)}
 
 __all__ = ['GOAL', 'OBJECT', 'SceneElement', 'TASKS', 'Task']

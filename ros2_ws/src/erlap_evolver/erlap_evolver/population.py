@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import math
 import os
+from collections import Counter
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
@@ -49,6 +50,7 @@ class Individual:
     seed: int                   # placement it came from (and runs on with placement "own")
     samples: int = 0            # n_i: executions since it entered its population
     success_rate: float = 0.0   # share of executions that reached the goal (Eq. 5 / Eq. 7 applied to 0 / 1)
+    goal_runs: int = 0          # its executions that reached the goal (an offspring inherits a rate, not these)
 
     def key(self) -> tuple:
         """Identity of what gets executed: the placement seed and every primitive."""
@@ -118,6 +120,9 @@ class Populations:
         self.instantiations = 0         # re-instantiated primitives executed (counted by the node)
         self.generations = 0
         self.next_id = 0
+        # per operator: offspring that entered P_d, and those of them that reached the goal at least once
+        self.offspring: Counter[str] = Counter()
+        self.successful_offspring: Counter[str] = Counter()
 
     def new_id(self, prefix: str) -> str:
         self.next_id += 1
@@ -162,6 +167,7 @@ class Populations:
         individual.success_rate = old * individual.success_rate + new * float(success)
         individual.samples += 1
         self.executions += 1
+        self._count_goal(individual, success)
 
     # -- P_d ----------------------------------------------------------------------------------------
     def generation_due(self) -> bool:
@@ -198,6 +204,7 @@ class Populations:
         children = unique[:self.config.offspring]
         for child in children:
             self._enter_development(child)
+            self.offspring[child.origin] += 1
         self.generations += 1
         return children
 
@@ -235,6 +242,15 @@ class Populations:
         individual.fitness = ((n - 1) * individual.fitness + f) / n
         individual.success_rate = ((n - 1) * individual.success_rate + float(success)) / n
         self.executions += 1
+        self._count_goal(individual, success)
+
+    def _count_goal(self, individual: Individual, success: bool) -> None:
+        """An execution that reached the goal; an offspring's first one counts for its operator."""
+        if not success:
+            return
+        if individual.goal_runs == 0 and individual.origin != 'rl':
+            self.successful_offspring[individual.origin] += 1
+        individual.goal_runs += 1
 
     def record(self, individual: Individual, source: str, f: float, success: bool) -> None:
         """An execution's outcome: Eq. 5 in P_s, Eq. 7 and a promotion check in P_d. The genes stay as they are."""
@@ -269,7 +285,9 @@ class Populations:
                 'development_samples': self.development_samples, 'rl_sequences_seen': self.rl_seen,
                 'executions': self.executions, 'instantiations': self.instantiations,
                 'success_origins': [i.origin for i in self.success],
-                'development_origins': [i.origin for i in self.development]}
+                'development_origins': [i.origin for i in self.development],
+                'operators': sorted(self.offspring), 'offspring': [self.offspring[o] for o in sorted(self.offspring)],
+                'successful_offspring': [self.successful_offspring[o] for o in sorted(self.offspring)]}
 
     def to_json(self) -> dict:
         return {'version': FILE_VERSION, 'gene_frame': self.config.gene_frame, 'anchor_rule': self.config.anchor_rule,
@@ -278,6 +296,7 @@ class Populations:
                 'development_samples': self.development_samples, 'rl_seen': self.rl_seen,
                 'executions': self.executions, 'instantiations': self.instantiations,
                 'generations': self.generations, 'next_id': self.next_id,
+                'offspring': dict(self.offspring), 'successful_offspring': dict(self.successful_offspring),
                 'rng': self.rng.bit_generator.state}
 
     def load_json(self, d: dict) -> None:
@@ -294,6 +313,8 @@ class Populations:
         self.development_samples, self.rl_seen = d['development_samples'], d['rl_seen']
         self.executions, self.generations, self.next_id = d['executions'], d['generations'], d['next_id']
         self.instantiations = d['instantiations']
+        self.offspring = Counter(d.get('offspring', {}))          # older files: not counted
+        self.successful_offspring = Counter(d.get('successful_offspring', {}))
         self.rng.bit_generator.state = d['rng']
 
     def save(self, path: str | os.PathLike) -> None:

@@ -279,3 +279,26 @@ def test_success_first_promotes_by_success_rate_and_the_rate_follows_eq_7():
 def test_rank_is_checked():
     with pytest.raises(ValueError, match='rank must be one of'):
         EvolverConfig(rank='best')
+
+
+def test_each_operator_is_credited_with_its_offspring_that_reached_the_goal():
+    p = populations(seed=4)
+    for f in (1.0, 2.0, 3.0):
+        p.offer_rl(individual(f))
+    children = p.evolve()
+    made = {o: sum(c.origin == o for c in children) for o in {c.origin for c in children}}
+    assert dict(p.offspring) == made and not p.successful_offspring
+    first = children[0]
+    first.success_rate = 1.0                     # an inherited estimate is not a success of its own
+    p.update_development(first, 0.5, success=False)
+    assert not p.successful_offspring
+    p.update_development(first, 0.9, success=True)
+    p.update_development(first, 0.9, success=True)          # counted once per offspring
+    p.update_success(p.success[0], 1.0, success=True)        # an RL sequence: no operator's credit
+    assert dict(p.successful_offspring) == {first.origin: 1} and first.goal_runs == 2
+    s = p.summary()
+    assert dict(zip(s['operators'], s['successful_offspring'])) == {o: int(o == first.origin) for o in made}
+    assert dict(zip(s['operators'], s['offspring'])) == made
+    q = populations()
+    q.load_json(p.to_json())
+    assert q.offspring == p.offspring and q.successful_offspring == p.successful_offspring

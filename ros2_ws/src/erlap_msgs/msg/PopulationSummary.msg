@@ -13,3 +13,6 @@ uint64 executions            # individuals executed so far (both populations)
 uint64 instantiations        # primitives whose parameters the learner's parameter networks supplied
 string[] success_origins     # origin of each P_s individual
 string[] development_origins # origin of each P_d individual
+string[] operators           # the operators that made offspring so far (crossover, mutation_<kind>)
+uint32[] offspring           # per operator: offspring that entered P_d
+uint32[] successful_offspring  # per operator: those of them whose executions reached the goal at least once

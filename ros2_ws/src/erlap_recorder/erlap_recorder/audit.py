@@ -9,7 +9,8 @@ record``), taking the message definitions from the bag itself, and writes to DIR
   fitness.csv / fitness.png        RL episode fitness, and P_s / P_d fitness from population summaries
   successes.csv / successes.png    every sequence that reached the goal at least once: who found it, how
                                    often it ran again and how often it succeeded then (does a success carry?)
-  summary.json                     totals
+  summary.json                     totals, and per evolution operator its offspring and how many of them
+                                   reached the goal (the evolver's last population summary)
 A transition is successful experience when its episode reached the goal; until the bag holds more
 transitions than the replay buffer's capacity, these counts are exactly D's content.
 """
@@ -74,6 +75,7 @@ class ExperienceAudit:
         self.fitness_rows: list[dict] = []
         self.population_rows: list[dict] = []
         self.sequences: dict[str, SequenceTally] = {}
+        self.operators: dict[str, dict] = {}   # the evolver's last count of offspring per operator
 
     def transition(self, msg) -> None:
         self.transitions += 1
@@ -124,6 +126,10 @@ class ExperienceAudit:
         self.population_rows.append({'transitions': self.transitions, 'success_best': msg.success_best,
                                      'success_mean': msg.success_mean, 'development_best': msg.development_best,
                                      'success_size': msg.success_size, 'development_size': msg.development_size})
+        operators = getattr(msg, 'operators', [])       # bags recorded before the evolver counted them: none
+        if operators:
+            self.operators = {o: {'offspring': int(n), 'reached_goal': int(k)}
+                              for o, n, k in zip(operators, msg.offspring, msg.successful_offspring)}
 
 
 def read(bag: Path, audit: ExperienceAudit) -> None:
@@ -255,13 +261,16 @@ def main(argv=None) -> int:
                'successful': ok, 'failed': audit.transitions - ok,
                'successful_by_source': dict(audit.successful), 'rl_episodes': len(audit.fitness_rows),
                'population_summaries': len(audit.population_rows), 'open_episodes': len(audit.open),
-               **audit.success_summary()}
+               **audit.success_summary(), 'offspring_by_operator': audit.operators}
     (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
     print(f'{bag}: {audit.transitions} transitions ({", ".join(f"{s} {audit.by_source[s]}" for s in SOURCES)}), '
           f'{ok} successful; {len(audit.fitness_rows)} RL episodes -> {out}')
     s = summary
     print(f'  {s["successful_sequences"]} sequences reached the goal, {s["rl_successes"]} of them first in an RL '
           f'episode; those ran {s["rl_success_reruns"]} times more and succeeded {s["rl_success_rerun_successes"]}')
+    if audit.operators:
+        print('  offspring that reached the goal, per operator: ' + ', '.join(
+            f'{o} {c["reached_goal"]}/{c["offspring"]}' for o, c in sorted(audit.operators.items())))
     return 0
 
 

@@ -38,3 +38,15 @@ def test_an_rl_sequence_that_first_failed_is_not_counted_as_an_rl_success():
     episode(audit, 'rl-0-1#1', 'p_s', True)       # P_s kept a failure, and a later execution succeeded
     assert audit.success_summary()['rl_successes'] == 0
     assert audit.success_rows()[0]['found_by'] == 'rl'
+
+
+def test_the_operators_count_is_the_last_population_summary_s_and_older_bags_have_none():
+    audit = ExperienceAudit(every=1000)
+    base = dict(success_best=1.0, success_mean=0.5, development_best=0.2, success_size=3, development_size=4)
+    audit.population(SimpleNamespace(**base))                       # recorded before the count existed
+    assert audit.operators == {}
+    for made, reached in (([4, 2], [0, 0]), ([9, 5], [2, 0])):
+        audit.population(SimpleNamespace(**base, operators=['crossover', 'mutation_gauss'], offspring=made,
+                                         successful_offspring=reached))
+    assert audit.operators == {'crossover': {'offspring': 9, 'reached_goal': 2},
+                               'mutation_gauss': {'offspring': 5, 'reached_goal': 0}}

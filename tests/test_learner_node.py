@@ -31,6 +31,23 @@ def test_learner_learns_reach_through_the_real_sim(launch, tmp_path):
     assert evaluation['success_rate'] >= 0.9, evaluation
 
 
+def test_td3_learns_reach_near_on_atomic_actions_through_the_real_sim(launch, tmp_path):
+    """The flat TD3 baseline (algorithm td3, library atomic), fixed seed, STEPS atomic steps, then 100
+    deterministic evaluation episodes. reach_near: reach's targets lie 37-56 cm from the home pose, beyond
+    what 1 - tanh(10 d) can guide an atomic step across (docs/sim.md)."""
+    run = tmp_path / 'run'
+    start_sim(launch, cap=150)
+    learner = start_learner(launch, run, '-p', 'task:=reach_near', '-p', 'library:=atomic', '-p', 'algorithm:=td3',
+                            '-p', f'total_rl_steps:={TD3_STEPS}', '-p', 'seed:=1')
+    assert wait_exit(learner, 600) == 0, learner.log()[-3000:]
+    assert 'TD3' in learner.log() or 'td3' in learner.log()
+    result = subprocess.run([str(ROOT / 'scripts/evaluate'), str(run / 'checkpoints/learner.pt'),
+                             '--episodes', '100'], capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stderr
+    evaluation = json.loads((run / 'evaluation.json').read_text())
+    assert evaluation['episodes'] == 100 and evaluation['success_rate'] >= 0.9, evaluation
+
+
 def test_learner_publishes_serves_instantiation_and_resumes_exactly(launch, ros, tmp_path):
     from erlap_core.topics import EXPERIENCE_QOS
     from erlap_msgs.msg import LearnerStats, PrimitiveSequence, Transition

@@ -16,7 +16,15 @@ sys.path.insert(0, str(ROOT / 'scripts' / 'lib'))   # rostools
 sys.path.insert(0, str(ROOT / 'tests'))             # erlap_nodes
 
 # Isolate every test run: its own domain, discovery on this machine only. Set before rclpy initializes.
-os.environ.setdefault('ROS_DOMAIN_ID', str(random.Random(os.getpid()).randint(10, 99)))
+# Under pytest-xdist every worker (gw0, gw1, ...) gets a domain of its own, DOMAINS_PER_WORKER apart, from
+# a base shared by the run: a test may use the next domains too (scripts/compare --jobs 2 does).
+DOMAINS_PER_WORKER = 3
+worker = os.environ.get('PYTEST_XDIST_WORKER')
+if worker:
+    base = int(os.environ.get('ROS_DOMAIN_ID') or random.Random(os.environ['PYTEST_XDIST_TESTRUNUID']).randint(10, 80))
+    os.environ['ROS_DOMAIN_ID'] = str(base + DOMAINS_PER_WORKER * int(worker.removeprefix('gw')))
+else:
+    os.environ.setdefault('ROS_DOMAIN_ID', str(random.Random(os.getpid()).randint(10, 99)))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
 

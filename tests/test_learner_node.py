@@ -32,15 +32,18 @@ def test_learner_learns_reach_through_the_real_sim(launch, tmp_path):
 
 
 def test_td3_learns_reach_near_on_atomic_actions_through_the_real_sim(launch, tmp_path):
-    """The flat TD3 baseline (algorithm td3, library atomic), fixed seed, STEPS atomic steps, then 100
-    deterministic evaluation episodes. reach_near: reach's targets lie 37-56 cm from the home pose, beyond
-    what 1 - tanh(10 d) can guide an atomic step across (docs/sim.md)."""
+    """The flat TD3 baseline (algorithm td3, library atomic), fixed seed, 10,000 atomic steps, then 100
+    deterministic evaluation episodes. reach_near, since reach's targets lie 37-56 cm from the home pose,
+    beyond what 1 - tanh(10 d) can guide an atomic step across (docs/sim.md). Embedded (scripts/bench
+    learning), TD3 reached 95-100 % evaluation by 7,500-9,000 steps on seeds 1-3 at L = 30 (episodes of
+    a few steps once learned, so many targets are seen) with 1,000 random steps first."""
     run = tmp_path / 'run'
-    start_sim(launch, cap=150)
+    start_sim(launch, cap=30)
     learner = start_learner(launch, run, '-p', 'task:=reach_near', '-p', 'library:=atomic', '-p', 'algorithm:=td3',
-                            '-p', f'total_rl_steps:={TD3_STEPS}', '-p', 'seed:=1')
-    assert wait_exit(learner, 600) == 0, learner.log()[-3000:]
-    assert 'TD3' in learner.log() or 'td3' in learner.log()
+                            '-p', 'warmup_steps:=1000', '-p', 'learning_starts:=1000', '-p', 'total_rl_steps:=10000',
+                            '-p', 'seed:=1')
+    assert wait_exit(learner, 900) == 0, learner.log()[-3000:]
+    assert json.loads((run / 'learner.json').read_text())['learner']['algorithm'] == 'td3'
     result = subprocess.run([str(ROOT / 'scripts/evaluate'), str(run / 'checkpoints/learner.pt'),
                              '--episodes', '100'], capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stderr

@@ -11,7 +11,7 @@ Here ``connect`` returns ``LoopbackArm``, which closes the loop through a second
 hardware, so that tests/test_driver_contract.py runs against this node end to end:
 
     ros2 run erlap_driver_skeleton driver_node --ros-args -r __ns:=/my_arm
-    ERLAP_DRIVER_NAMESPACE=/my_arm ERLAP_DRIVER_SESSION=arm scripts/test tests/test_driver_contract.py
+    ERLAP_DRIVER_NAMESPACE=/my_arm ERLAP_DRIVER_SESSION=arm scripts/test tests/test_driver_contract.py -n 0
 
 One arm serves every session (the learner's and the evolver's), one episode at a time (``lease.py``):
 each session has a twin of its own, and a reset waits its turn (``ARM_BUSY``) while another session's

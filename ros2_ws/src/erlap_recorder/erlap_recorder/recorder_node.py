@@ -61,10 +61,12 @@ class RecorderNode(Node):
                              split_bytes=int(self.get_parameter('split_size_mb').value * 1e6),
                              split_seconds=float(self.get_parameter('split_duration').value))
         self.counts = dict.fromkeys(topics, 0)
+        self.subscriptions_by_topic = {}
         for topic in topics:
             cls, qos = TOPICS[topic]
-            self.create_subscription(cls, topic, self._writer_for(topic), qos, raw=True)
-        self.create_timer(float(self.get_parameter('flush_period').value), self.bag.flush)
+            self.subscriptions_by_topic[topic] = self.create_subscription(cls, topic, self._writer_for(topic), qos,
+                                                                          raw=True)
+        self.create_timer(float(self.get_parameter('flush_period').value), self.flush)
         self.create_timer(float(self.get_parameter('report_period').value), self.report)
         for torn, n in self.bag.repaired.items():
             self.get_logger().warn(f'{torn} was left without metadata.yaml: repaired, {n} messages recovered')
@@ -76,6 +78,18 @@ class RecorderNode(Node):
             if self.bag.write(topic, time.time_ns(), data):
                 self.counts[topic] += 1
         return write
+
+    def flush(self) -> None:
+        """Take whatever the subscriptions still hold, then write complete chunks. Once, CPU-starved in a test,
+        the recorder stopped at 1,561 of 3,000 messages and took nothing more for 50 s (the cause was not
+        found; a missed notification of the events executor, which takes one message per notification, would
+        look so). The take costs nothing when they hold nothing."""
+        for topic, sub in self.subscriptions_by_topic.items():
+            write = self._writer_for(topic)
+            with sub.handle:
+                while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
+                    write(taken[0])
+        self.bag.flush()
 
     def report(self) -> None:
         again = f'; {self.bag.duplicates} messages already in earlier segments skipped' if self.bag.duplicates else ''

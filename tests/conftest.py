@@ -21,7 +21,8 @@ sys.path.insert(0, str(ROOT / 'tests'))             # erlap_nodes
 DOMAINS_PER_WORKER = 3
 worker = os.environ.get('PYTEST_XDIST_WORKER')
 if worker:
-    base = int(os.environ.get('ROS_DOMAIN_ID') or random.Random(os.environ['PYTEST_XDIST_TESTRUNUID']).randint(10, 80))
+    run = os.environ['PYTEST_XDIST_TESTRUNUID']
+    base = int(os.environ.get('ROS_DOMAIN_ID') or random.Random(run).randint(10, 80))
     os.environ['ROS_DOMAIN_ID'] = str(base + DOMAINS_PER_WORKER * int(worker.removeprefix('gw')))
 else:
     os.environ.setdefault('ROS_DOMAIN_ID', str(random.Random(os.getpid()).randint(10, 99)))

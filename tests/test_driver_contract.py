@@ -3,8 +3,9 @@
 By default the test runs against the sim node and against erlap_driver_skeleton. To check another driver
 (a real arm, another simulator), run it first, then:
     ERLAP_DRIVER_NAMESPACE=/my_arm ERLAP_DRIVER_SESSION=arm scripts/test tests/test_driver_contract.py -n 0
-(``-n 0``: one test at a time, since they share the driver's session.) Only the interfaces are used: names, types, the TaskSpec it reports, results and error codes. The test
-moves the robot with REACH primitives inside the reported workspace only.
+(``-n 0``: one test at a time, since they share the driver's session.) Only the interfaces are used:
+names, types, the TaskSpec it reports, results and error codes. The test moves the robot with REACH
+primitives inside the reported workspace only.
 """
 
 from __future__ import annotations

@@ -116,6 +116,21 @@ def test_a_cell_made_with_other_learner_params_is_superseded_and_runs_again(tmp_
     assert '(total 2,998) | 12 min | abc1234 | AMD EPYC, float32 | defaults |' in table
 
 
+def test_each_operator_s_offspring_that_reached_the_goal_are_summed_over_a_task_s_runs(tmp_path):
+    spec = render_table.load_grid()['table1']
+    records = []
+    for seed, (k, n) in enumerate(((3, 10), (1, 10))):
+        fake_run(tmp_path / f'r{seed}')
+        summary = tmp_path / f'r{seed}' / 'bag' / 'audit' / 'summary.json'
+        audit = json.loads(summary.read_text()) | {'offspring_by_operator': {
+            'crossover': {'offspring': n, 'reached_goal': k}, 'mutation_gauss': {'offspring': 5, 'reached_goal': 0}}}
+        summary.write_text(json.dumps(audit))
+        records.append(grid.build_record(tmp_path / f'r{seed}', 'table1', spec, 'lift', 'ERLAP', seed))
+    lines = render_table.operators_section(spec, records)
+    assert lines[-1] == '| lift | 2 | 4 / 20 (20 %) | — | — | — | 0 / 10 (0 %) |'
+    assert render_table.operators_section(spec, [r | {'offspring_by_operator': {}} for r in records]) == []
+
+
 def test_a_task_s_learner_params_reach_every_variant_of_it():
     spec = render_table.load_grid()['table1']
     stack = grid.train_command(Path('/tmp/run'), spec, 'stack', 'MAPLE', 0, resume=False)

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from erlap_evolver.operators import KINDS as MUTATION_KINDS
 
 ROOT = Path(__file__).resolve().parents[2]
 GRID = ROOT / 'results' / 'grid.yaml'
@@ -72,6 +73,7 @@ def cell_line(r: dict) -> str:
 
 README_BEGIN, README_END = '<!-- results: scripts/reproduce renders this table -->', '<!-- results end -->'
 SUMMARY_VARIANTS = ('ERLAP', 'MAPLE', 'MAPLE+PER', 'SAC', 'TD3', 'TRAPs')
+OPERATORS = ('crossover', *(f'mutation_{kind}' for kind in MUTATION_KINDS))   # the evolver's, as origins name them
 
 
 def summary_table(grid: dict, root: Path = ROOT) -> list[str]:
@@ -149,6 +151,59 @@ def figures(table: str, spec: dict, records: list[dict], out_dir: Path) -> list[
     return names
 
 
+def overlays_line(spec: dict) -> list[str]:
+    """The params files grid.yaml lays over the learner, each with the tasks it is laid over."""
+    by_file: dict[str, list[str]] = {}
+    for task, paths in spec.get('learner_params', {}).items():
+        for path in paths:
+            by_file.setdefault(path, []).append(task)
+    if not by_file:
+        return []
+    return ['', 'Laid over the learner\'s defaults for every variant of a task: ' + '; '.join(
+        f'`{path}` on {", ".join(names)}' for path, names in by_file.items()) + '.']
+
+
+def operators_section(spec: dict, records: list[dict]) -> list[str]:
+    """Per task, the evolver's offspring of each operator that reached the goal at least once, summed over
+    the seeds of every variant that evolves (records from before the count: none)."""
+    rows = []
+    for task in spec['tasks']:
+        counts: dict[str, list[int]] = {}
+        seeds = 0
+        for r in records:
+            if r['task'] == task and r.get('offspring_by_operator'):
+                seeds += 1
+                for op, c in r['offspring_by_operator'].items():
+                    total = counts.setdefault(op, [0, 0])
+                    total[0], total[1] = total[0] + c['reached_goal'], total[1] + c['offspring']
+        if counts:
+            rows.append(f'| {task} | {seeds} | ' + ' | '.join(
+                f'{k:,} / {n:,} ({100 * k / n:.0f} %)' if n else '—'
+                for k, n in (counts.get(op, [0, 0]) for op in OPERATORS)) + ' |')
+    if not rows:
+        return []
+    return ['', '## Offspring that reached the goal, by operator', '',
+            'The evolver\'s offspring of each operator that reached the goal at least once / all it made, summed '
+            'over the runs (the audit\'s `offspring_by_operator`).', '',
+            '| task | runs | ' + ' | '.join(OPERATORS) + ' |', '|---' * (len(OPERATORS) + 2) + '|', *rows]
+
+
+def cells_section(table: str, tasks: list[str], records: list[dict], root: Path) -> list[str]:
+    """Every record as a row; then the superseded ones, with the learner params they were made with."""
+    head = ('| task | variant | seed | evaluation | to 90 % | env steps rl / p_s / p_d | wall | commit | '
+            'CPU, update precision |')
+    lines = ['', '## Cells', '', head, '|---' * 9 + '|']
+    order = {t: k for k, t in enumerate(tasks)}
+    lines += [cell_line(r) for r in sorted(records, key=lambda r: (order.get(r['task'], 99), r['variant'], r['seed']))]
+    superseded = [json.loads(p.read_text()) for p in sorted((root / 'results' / table).glob('*/superseded/*.json'))]
+    if superseded:
+        lines += ['', '## Superseded cells', '', 'Made with other learner params than the task has now, so '
+                  'outside the tables above; kept as what those settings gave.', '',
+                  head + ' learner params |', '|---' * 10 + '|']
+        lines += [cell_line(r)[:-1] + f"| {', '.join(r.get('learner_params') or ['defaults'])} |" for r in superseded]
+    return lines
+
+
 def render(table: str, spec: dict, root: Path = ROOT, with_figures: bool = True) -> Path:
     """Write docs/<table>.md (and its two figures) from results/<table>/*/*.json; returns the document."""
     records = read_records(table, root)
@@ -163,14 +218,7 @@ def render(table: str, spec: dict, root: Path = ROOT, with_figures: bool = True)
              header[:-2] + ' | average |', rule + '---|',
              '| budget (total env steps) | ' + ' | '.join(f'{spec["tasks"][t][1]:,}' for t in tasks) + ' | |']
     lines += [success_row(v, spec, records) for v in spec['variants']]
-    overlays = spec.get('learner_params', {})
-    if overlays:
-        by_file: dict[str, list[str]] = {}
-        for task, paths in overlays.items():
-            for path in paths:
-                by_file.setdefault(path, []).append(task)
-        lines += ['', 'Laid over the learner\'s defaults for every variant of a task: ' + '; '.join(
-            f'`{path}` on {", ".join(tasks)}' for path, tasks in by_file.items()) + '.']
+    lines += overlays_line(spec)
     lines += ['', "The paper's figures (robosuite / its own sim and budgets):", '', header[:-2] + ' | average |',
               rule + '---|']
     lines += [f'| {v} (paper) | ' + ' | '.join(f'{x:g}' for x in xs) + f' | {np.mean(xs):.2f} |'
@@ -183,17 +231,8 @@ def render(table: str, spec: dict, root: Path = ROOT, with_figures: bool = True)
     names = figures(table, spec, records, root / 'docs') if with_figures and records else []
     for name, what in zip(names, ('Return curves (Fig. 4 / 6)', 'Experience distribution of D (Fig. 7, Eq. 8)')):
         lines += ['', f'## {what}', '', f'![{what}]({name})']
-    lines += ['', '## Cells', '', '| task | variant | seed | evaluation | to 90 % | env steps rl / p_s / p_d | wall '
-              '| commit | CPU, update precision |', '|---|---|---|---|---|---|---|---|---|']
-    order = {t: k for k, t in enumerate(tasks)}
-    lines += [cell_line(r) for r in sorted(records, key=lambda r: (order.get(r['task'], 99), r['variant'], r['seed']))]
-    superseded = [json.loads(p.read_text()) for p in sorted((root / 'results' / table).glob('*/superseded/*.json'))]
-    if superseded:
-        lines += ['', '## Superseded cells', '', 'Made with other learner params than the task has now, so '
-                  'outside the tables above; kept as what those settings gave.', '',
-                  '| task | variant | seed | evaluation | to 90 % | env steps rl / p_s / p_d | wall | commit | '
-                  'CPU, update precision | learner params |', '|---' * 10 + '|']
-        lines += [cell_line(r)[:-1] + f"| {', '.join(r.get('learner_params') or ['defaults'])} |" for r in superseded]
+    lines += operators_section(spec, records)
+    lines += cells_section(table, tasks, records, root)
     out = root / 'docs' / f'{table}.md'
     out.write_text('\n'.join(lines) + '\n')
     if README_BEGIN in ((root / 'README.md').read_text() if (root / 'README.md').is_file() else ''):

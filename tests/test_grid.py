@@ -131,6 +131,34 @@ def test_each_operator_s_offspring_that_reached_the_goal_are_summed_over_a_task_
     assert render_table.operators_section(spec, [r | {'offspring_by_operator': {}} for r in records]) == []
 
 
+def test_a_sigterm_to_the_grid_stops_its_runs_as_ctrl_c_would(tmp_path, monkeypatch):
+    """The runs get SIGINT (they save their state and end) and the grid returns 130, like a Ctrl-C."""
+    import signal
+    import sys
+    import threading
+    import time
+    (tmp_path / 'results').mkdir()
+    shutil.copy(ROOT / 'results' / 'grid.yaml', tmp_path / 'results' / 'grid.yaml')
+    (tmp_path / 'docs').mkdir()
+    for module in (grid, render_table):
+        monkeypatch.setattr(module, 'ROOT', tmp_path)
+    stand_in = ('import signal, sys, time, pathlib\n'
+                'def stop(*_):\n    pathlib.Path(sys.argv[1]).write_text("saved")\n    sys.exit(0)\n'
+                'signal.signal(signal.SIGINT, stop)\ntime.sleep(60)\n')
+    monkeypatch.setattr(grid, 'train_command', lambda run, *a, **k: [sys.executable, '-c', stand_in,
+                                                                   str(tmp_path / f'{run.name}.stopped')])
+    started = threading.Timer(3.0, lambda: signal.raise_signal(signal.SIGTERM))
+    started.start()
+    t0 = time.monotonic()
+    try:
+        code = grid.main(['table1', '--tasks', 'lift', '--variants', 'ERLAP', '--jobs', '2'])
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    assert code == 130 and time.monotonic() - t0 < 30
+    assert sorted(p.name for p in tmp_path.glob('*.stopped')) == ['ERLAP-seed0.stopped', 'ERLAP-seed1.stopped']
+    assert not list((tmp_path / 'results').glob('table1/*/*.json'))      # nothing finished: no record
+
+
 def test_a_task_s_learner_params_reach_every_variant_of_it():
     spec = render_table.load_grid()['table1']
     stack = grid.train_command(Path('/tmp/run'), spec, 'stack', 'MAPLE', 0, resume=False)

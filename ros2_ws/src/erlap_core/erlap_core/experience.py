@@ -125,6 +125,7 @@ class EpisodeRecord:
     success: bool = False
     execution_length: int = 0
     failure: str = ''          # why the executor stopped answering or refused a primitive, if it did
+    final_state: np.ndarray | None = None      # the observation after the last primitive
 
 
 Choose = Callable[[np.ndarray, int], 'tuple[int, np.ndarray] | None']
@@ -172,4 +173,5 @@ def roll_out(env: PrimitiveEnvironment, choose: Choose, emit: Callable[[Experien
     if pending is not None:
         pending.truncated = pending.truncated or not pending.terminal    # close the episode: bootstrap
         emit(pending)
+        record.final_state = obs
     return record

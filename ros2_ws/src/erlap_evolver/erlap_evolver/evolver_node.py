@@ -194,7 +194,9 @@ class EvolverNode(Node):
         if record.failure:
             raise ConnectionError(f'{ind.id}: {record.failure}')
         if record.primitives and not self.stop.is_set():       # a whole execution: it counts
-            pops.record(ind, source, record.fitness, record.success)
+            outcome = None if self.frames is None or record.final_state is None else \
+                self.frames.outcome(record.final_state)
+            pops.record(ind, source, record.fitness, record.success, outcome)
         return True
 
     def publish_summary(self) -> None:

@@ -102,6 +102,12 @@ class SceneFrames:
         yaw = fold(quat_yaw(obs[a.orientation]), a.yaw_period) if a.orientation is not None else 0.0
         return obs[a.position].astype(float), yaw
 
+    def outcome(self, obs: np.ndarray) -> np.ndarray:
+        """Where an execution left the scene: every movable object's position, or the grip's if there is
+        none (the behaviour that novelty compares)."""
+        parts = [obs[a.position] for a in self.anchors if a.movable] or [obs[self.grip_position]]
+        return np.concatenate(parts).astype(float)
+
     def holding(self, obs: np.ndarray) -> bool:
         grip = obs[self.grip_position]
         return any(a.movable and np.linalg.norm(obs[a.position] - grip) < self.hold_radius for a in self.anchors)

@@ -11,7 +11,10 @@ offspring of P_s and is explored by UCB. Every rule is a method named after what
 "Better" is the fitness, as in the paper. ``rank: success_first`` (an option of this project) compares the
 success rate (the share of executions that reached the goal) first, and the fitness only between equal rates:
 under a dense reward, a sequence that lifts and holds can score more on average than one that stacks half
-the time.
+the time. ``rank: novelty`` (also this project's) breaks ties of fitness by novelty: under a sparse reward
+every individual scores 0 until a first success, and P_s then keeps, crosses and promotes the sequences
+that left the objects where few executions before them did (the mean distance of an execution's outcome,
+the objects' final positions, to its ``novelty_k`` nearest in an archive of the last ``novelty_archive``).
 ``record`` applies an execution's outcome to the individual's population. An execution never changes an
 individual's genes: one that ends early (an object lost) leaves the sequence whole, and primitives flagged
 for re-instantiation are instantiated again at every execution.
@@ -22,7 +25,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections import Counter
+from collections import Counter, deque
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
@@ -34,7 +37,7 @@ from .operators import Gene, Library, OperatorConfig, crossover, mutate
 
 SUCCESS, DEVELOPMENT = SOURCE_SUCCESS, SOURCE_DEVELOPMENT
 FILE_VERSION = 2           # 2: the gene frame is saved; version-1 files hold world-frame genes
-RANKS = ('fitness', 'success_first')     # what "better" means when P_s keeps, replaces and promotes
+RANKS = ('fitness', 'success_first', 'novelty')     # what "better" means when P_s keeps, replaces and promotes
 
 
 class PopulationsMismatch(ValueError):
@@ -51,6 +54,7 @@ class Individual:
     samples: int = 0            # n_i: executions since it entered its population
     success_rate: float = 0.0   # share of executions that reached the goal (Eq. 5 / Eq. 7 applied to 0 / 1)
     goal_runs: int = 0          # its executions that reached the goal (an offspring inherits a rate, not these)
+    novelty: float = 0.0        # how far its executions' outcomes lay from earlier ones (Eq. 5 / Eq. 7 applied)
 
     def key(self) -> tuple:
         """Identity of what gets executed: the placement seed and every primitive."""
@@ -88,7 +92,10 @@ class EvolverConfig:
     seed: int = 0
     gene_frame: str = OBJECT_FRAME  # object: pose parameters relative to scene elements; world: the paper's
     anchor_rule: str = 'nearest_xy'  # how an object-frame gene picks its anchor (see frames.ANCHOR_RULES)
-    rank: str = 'fitness'           # fitness: the paper's; success_first: success rate, then fitness
+    rank: str = 'fitness'           # fitness: the paper's; success_first: success rate, then fitness;
+    #                                 novelty: fitness, then novelty
+    novelty_k: int = 10             # nearest earlier outcomes a novelty is the mean distance to
+    novelty_archive: int = 2000     # earlier outcomes kept for it
     operators: OperatorConfig = field(default_factory=OperatorConfig)
 
     def __post_init__(self):
@@ -96,6 +103,9 @@ class EvolverConfig:
             raise ValueError(f'gene_frame must be one of {list(GENE_FRAMES)}, not {self.gene_frame!r}')
         if self.rank not in RANKS:
             raise ValueError(f'rank must be one of {list(RANKS)}, not {self.rank!r}')
+        if self.novelty_k < 1 or self.novelty_archive < 1:
+            raise ValueError(f'novelty_k and novelty_archive must be at least 1, got {self.novelty_k}, '
+                             f'{self.novelty_archive}')
         if self.anchor_rule not in ANCHOR_RULES:
             raise ValueError(f'anchor_rule must be one of {list(ANCHOR_RULES)}, not {self.anchor_rule!r}')
 
@@ -123,6 +133,7 @@ class Populations:
         # per operator: offspring that entered P_d, and those of them that reached the goal at least once
         self.offspring: Counter[str] = Counter()
         self.successful_offspring: Counter[str] = Counter()
+        self.outcomes: deque[np.ndarray] = deque(maxlen=self.config.novelty_archive)   # for novelty
 
     def new_id(self, prefix: str) -> str:
         self.next_id += 1
@@ -132,6 +143,8 @@ class Populations:
         """What P_s compares: the fitness, or (success rate, fitness) with rank success_first."""
         if self.config.rank == 'success_first':
             return individual.success_rate, individual.fitness
+        if self.config.rank == 'novelty':
+            return individual.fitness, individual.novelty
         return (individual.fitness,)
 
     # -- P_s ----------------------------------------------------------------------------------------
@@ -252,13 +265,32 @@ class Populations:
             self.successful_offspring[individual.origin] += 1
         individual.goal_runs += 1
 
-    def record(self, individual: Individual, source: str, f: float, success: bool) -> None:
-        """An execution's outcome: Eq. 5 in P_s, Eq. 7 and a promotion check in P_d. The genes stay as they are."""
+    def record(self, individual: Individual, source: str, f: float, success: bool,
+               outcome: np.ndarray | None = None) -> None:
+        """An execution's result: Eq. 5 in P_s, Eq. 7 and a promotion check in P_d. ``outcome`` (the objects'
+        final positions) updates the individual's novelty the same way. The genes stay as they are."""
+        if outcome is not None:
+            novelty = self.novelty(outcome)
+            if source == SUCCESS:
+                individual.novelty = self.config.ema_old * individual.novelty + self.config.ema_new * novelty
+            else:
+                individual.novelty = (individual.samples * individual.novelty + novelty) / (individual.samples + 1)
         if source == SUCCESS:
             self.update_success(individual, f, success)
         else:
             self.update_development(individual, f, success)
             self.promote()
+
+    def novelty(self, outcome: np.ndarray) -> float:
+        """Mean distance of ``outcome`` to its novelty_k nearest earlier outcomes (0 for the first); then
+        it joins them."""
+        outcome = np.asarray(outcome, float)
+        known = [o for o in self.outcomes if o.shape == outcome.shape]
+        self.outcomes.append(outcome)
+        if not known:
+            return 0.0
+        distances = np.sort(np.linalg.norm(np.asarray(known) - outcome, axis=1))
+        return float(distances[:self.config.novelty_k].mean())
 
     def promote(self) -> Individual | None:
         """The best evaluated P_d member moves to P_s when it beats P_s's weakest (or P_s has room)."""
@@ -278,7 +310,7 @@ class Populations:
     def summary(self) -> dict:
         def stats(pop):
             f = [i.fitness for i in pop]
-            return (max(f), float(np.mean(f))) if f else (math.nan, math.nan)
+            return (float(max(f)), float(np.mean(f))) if f else (math.nan, math.nan)   # the message takes floats
         (sb, sm), (db, dm) = stats(self.success), stats(self.development)
         return {'success_size': len(self.success), 'development_size': len(self.development),
                 'success_best': sb, 'success_mean': sm, 'development_best': db, 'development_mean': dm,
@@ -297,6 +329,7 @@ class Populations:
                 'executions': self.executions, 'instantiations': self.instantiations,
                 'generations': self.generations, 'next_id': self.next_id,
                 'offspring': dict(self.offspring), 'successful_offspring': dict(self.successful_offspring),
+                'outcomes': [o.tolist() for o in self.outcomes],
                 'rng': self.rng.bit_generator.state}
 
     def load_json(self, d: dict) -> None:
@@ -315,6 +348,7 @@ class Populations:
         self.instantiations = d['instantiations']
         self.offspring = Counter(d.get('offspring', {}))          # older files: not counted
         self.successful_offspring = Counter(d.get('successful_offspring', {}))
+        self.outcomes = deque((np.asarray(o, float) for o in d.get('outcomes', [])), maxlen=self.config.novelty_archive)
         self.rng.bit_generator.state = d['rng']
 
     def save(self, path: str | os.PathLike) -> None:

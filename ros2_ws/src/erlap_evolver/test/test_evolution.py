@@ -302,3 +302,25 @@ def test_each_operator_is_credited_with_its_offspring_that_reached_the_goal():
     q = populations()
     q.load_json(p.to_json())
     assert q.offspring == p.offspring and q.successful_offspring == p.successful_offspring
+
+
+def test_novelty_is_the_mean_distance_to_the_nearest_earlier_outcomes_and_breaks_ties_of_fitness():
+    p = populations(rank='novelty', novelty_k=2, novelty_archive=3)
+    assert p.novelty(np.zeros(3)) == 0.0                      # nothing to compare with yet
+    assert p.novelty(np.array([1.0, 0, 0])) == pytest.approx(1.0)
+    assert p.novelty(np.array([3.0, 0, 0])) == pytest.approx((2.0 + 3.0) / 2)
+    p.novelty(np.array([3.0, 0, 0]))                          # the archive keeps the last 3: 0 is gone
+    assert p.novelty(np.array([-1.0, 0, 0])) == pytest.approx((2.0 + 4.0) / 2)
+    # equal fitness (a sparse reward before its first success): the more novel sequence is the better
+    q = populations(rank='novelty')
+    a, b = individual(0.0, 'a'), individual(0.0, 'b')
+    for ind in (a, b):
+        q.offer_rl(ind)
+    q.record(a, 'p_s', 0.0, False, np.zeros(3))
+    q.record(b, 'p_s', 0.0, False, np.array([0.3, 0, 0]))    # left the object 30 cm from where a did
+    assert b.novelty > a.novelty and q.merit(b) > q.merit(a)
+    assert q.merit(individual(0.1)) > q.merit(b)             # fitness still comes first
+    r = populations(rank='novelty')
+    r.load_json(q.to_json())
+    assert [o.tolist() for o in r.outcomes] == [o.tolist() for o in q.outcomes]
+

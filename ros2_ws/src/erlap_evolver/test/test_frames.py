@@ -179,3 +179,13 @@ def test_populations_keep_their_gene_frame_and_refuse_the_other(tmp_path):
     world.load(tmp_path / 'v1.json')
     with pytest.raises(PopulationsMismatch, match='written before gene frames existed'):
         Populations(library(env), EvolverConfig(gene_frame='object')).load(tmp_path / 'v1.json')
+
+
+def test_the_outcome_of_an_execution_is_where_it_left_the_movable_objects():
+    env = EmbeddedEnv('stack', 'dense', 'primitives')
+    frames = SceneFrames(env.spec)
+    record = roll_out(env, oracle_choice(env), lambda e: None, 'oracle', seed=3)
+    task, data = env.env.task, env.env.data
+    assert record.success and record.final_state is not None
+    assert frames.outcome(record.final_state) == pytest.approx(
+        np.concatenate([task.pos(data, 'cube_a'), task.pos(data, 'cube_b')]), abs=1e-5)

@@ -140,7 +140,8 @@ class Populations:
         return f'{prefix}-{self.next_id}'
 
     def merit(self, individual: Individual) -> tuple[float, ...]:
-        """What P_s compares: the fitness, or (success rate, fitness) with rank success_first."""
+        """What P_s compares: the fitness, (success rate, fitness) with rank success_first, or (fitness,
+        novelty) with rank novelty."""
         if self.config.rank == 'success_first':
             return individual.success_rate, individual.fitness
         if self.config.rank == 'novelty':

@@ -174,3 +174,22 @@ def test_the_readme_s_results_table_is_what_the_records_render():
     block = text.split(render_table.README_BEGIN, 1)[1].split(render_table.README_END, 1)[0]
     assert block.strip().splitlines() == render_table.summary_table(render_table.load_grid()), \
         'the README results table is stale: run scripts/reproduce table1 --render'
+
+
+def test_a_run_s_commit_counts_changed_code_but_not_the_documents_the_grid_renders(tmp_path):
+    import subprocess
+    from results import git_commit
+
+    def git(*args):
+        subprocess.run(['git', '-C', str(tmp_path), *args], check=True, capture_output=True)
+    for path in ('docs/table1.md', 'README.md', 'results/table1/lift/ERLAP-seed0.json', 'scripts/lib/train.py'):
+        (tmp_path / path).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / path).write_text('first\n')
+    git('init', '-q')
+    git('add', '.')
+    git('-c', 'user.name=t', '-c', 'user.email=t@t', 'commit', '-qm', 'first')
+    for path in ('docs/table1.md', 'README.md', 'results/table1/lift/ERLAP-seed0.json'):
+        (tmp_path / path).write_text('rendered\n')
+    assert not git_commit(tmp_path).endswith('+changes')
+    (tmp_path / 'scripts/lib/train.py').write_text('changed\n')
+    assert git_commit(tmp_path).endswith('+changes')

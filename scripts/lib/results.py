@@ -10,13 +10,19 @@ from pathlib import Path
 from erlap_learner.episode_log import read_episode_log
 
 
+# what scripts/reproduce itself writes into the clone while its runs go: not a change of the code they run
+RENDERED = (':!docs', ':!README.md', ':!results')
+
+
 def git_commit(root: Path) -> str:
-    """The checked-out commit, '+changes' when tracked files differ from it; 'unknown' outside a clone."""
+    """The checked-out commit, '+changes' when tracked files of the code differ from it (the documents and
+    records the grid renders do not count); 'unknown' outside a clone."""
     def git(*args):
         return subprocess.run(['git', '-C', str(root), *args], capture_output=True, text=True).stdout.strip()
     try:
         head = git('rev-parse', '--short', 'HEAD')
-        return (head + ('+changes' if git('status', '--porcelain', '--untracked-files=no') else '')) or 'unknown'
+        changed = git('status', '--porcelain', '--untracked-files=no', '--', '.', *RENDERED)
+        return (head + ('+changes' if changed else '')) or 'unknown'
     except OSError:
         return 'unknown'
 

@@ -178,6 +178,7 @@ def test_the_readme_s_results_table_is_what_the_records_render():
 
 def test_a_run_s_commit_counts_changed_code_but_not_the_documents_the_grid_renders(tmp_path):
     import subprocess
+
     from results import git_commit
 
     def git(*args):

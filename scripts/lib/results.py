@@ -9,7 +9,6 @@ from pathlib import Path
 
 from erlap_learner.episode_log import read_episode_log
 
-
 # what scripts/reproduce itself writes into the clone while its runs go: not a change of the code they run
 RENDERED = (':!docs', ':!README.md', ':!results')
 

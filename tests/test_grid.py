@@ -59,12 +59,18 @@ def test_a_finished_run_leaves_a_record_with_counted_steps(tmp_path):
     assert record['proportion'][-1] == [3000, 0.6]
 
 
-def test_the_grid_runs_only_cells_without_a_record(tmp_path, monkeypatch, capsys):
+@pytest.fixture
+def grid_root(tmp_path, monkeypatch):
+    """A clone in miniature for the grid to work in: results/grid.yaml (the real one) and docs/."""
     (tmp_path / 'results').mkdir()
     shutil.copy(ROOT / 'results' / 'grid.yaml', tmp_path / 'results' / 'grid.yaml')
     (tmp_path / 'docs').mkdir()
     for module in (grid, render_table):
         monkeypatch.setattr(module, 'ROOT', tmp_path)
+    return tmp_path
+
+
+def test_the_grid_runs_only_cells_without_a_record(tmp_path, grid_root, capsys):
     # seed 0 has a record; seed 1 finished but the command stopped before writing it; seed 2 never ran
     spec = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')['table1']
     fake_run(tmp_path / 'runs' / 'table1' / 'lift' / 'ERLAP-seed1')
@@ -84,12 +90,7 @@ def test_the_grid_runs_only_cells_without_a_record(tmp_path, monkeypatch, capsys
     assert int(td3[td3.index('--rl-steps') + 1]) == spec['tasks']['lift'][1]
 
 
-def test_a_cell_made_with_other_learner_params_is_superseded_and_runs_again(tmp_path, monkeypatch, capsys):
-    (tmp_path / 'results').mkdir()
-    shutil.copy(ROOT / 'results' / 'grid.yaml', tmp_path / 'results' / 'grid.yaml')
-    (tmp_path / 'docs').mkdir()
-    for module in (grid, render_table):
-        monkeypatch.setattr(module, 'ROOT', tmp_path)
+def test_a_cell_made_with_other_learner_params_is_superseded_and_runs_again(tmp_path, grid_root, monkeypatch, capsys):
     spec = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')['table1']
     assert grid.settings(spec, 'stack') == ['absorbing_success.yaml']
     # seed 0 has a record at the learner's defaults; seed 1 a finished run at them; seed 2 a current record
@@ -131,17 +132,12 @@ def test_each_operator_s_offspring_that_reached_the_goal_are_summed_over_a_task_
     assert render_table.operators_section(spec, [r | {'offspring_by_operator': {}} for r in records]) == []
 
 
-def test_a_sigterm_to_the_grid_stops_its_runs_as_ctrl_c_would(tmp_path, monkeypatch):
+def test_a_sigterm_to_the_grid_stops_its_runs_as_ctrl_c_would(tmp_path, grid_root, monkeypatch):
     """The runs get SIGINT (they save their state and end) and the grid returns 130, like a Ctrl-C."""
     import signal
     import sys
     import threading
     import time
-    (tmp_path / 'results').mkdir()
-    shutil.copy(ROOT / 'results' / 'grid.yaml', tmp_path / 'results' / 'grid.yaml')
-    (tmp_path / 'docs').mkdir()
-    for module in (grid, render_table):
-        monkeypatch.setattr(module, 'ROOT', tmp_path)
     stand_in = ('import signal, sys, time, pathlib\n'
                 'def stop(*_):\n    pathlib.Path(sys.argv[1]).write_text("saved")\n    sys.exit(0)\n'
                 'signal.signal(signal.SIGINT, stop)\ntime.sleep(60)\n')

@@ -61,11 +61,10 @@ class RecorderNode(Node):
                              split_bytes=int(self.get_parameter('split_size_mb').value * 1e6),
                              split_seconds=float(self.get_parameter('split_duration').value))
         self.counts = dict.fromkeys(topics, 0)
-        self.subscriptions_by_topic = {}
-        for topic in topics:
-            cls, qos = TOPICS[topic]
-            self.subscriptions_by_topic[topic] = self.create_subscription(cls, topic, self._writer_for(topic), qos,
-                                                                          raw=True)
+        self.writers = {topic: self._writer_for(topic) for topic in topics}
+        self.subscriptions_by_topic = {topic: self.create_subscription(TOPICS[topic][0], topic, self.writers[topic],
+                                                                       TOPICS[topic][1], raw=True)
+                                       for topic in topics}
         self.create_timer(float(self.get_parameter('flush_period').value), self.flush)
         self.create_timer(float(self.get_parameter('report_period').value), self.report)
         for torn, n in self.bag.repaired.items():
@@ -85,10 +84,9 @@ class RecorderNode(Node):
         found; a missed notification of the events executor, which takes one message per notification, would
         look so). The take costs nothing when they hold nothing."""
         for topic, sub in self.subscriptions_by_topic.items():
-            write = self._writer_for(topic)
             with sub.handle:
                 while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
-                    write(taken[0])
+                    self.writers[topic](taken[0])
         self.bag.flush()
 
     def report(self) -> None:

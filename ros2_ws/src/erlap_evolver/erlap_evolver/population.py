@@ -269,8 +269,9 @@ class Populations:
     def record(self, individual: Individual, source: str, f: float, success: bool,
                outcome: np.ndarray | None = None) -> None:
         """An execution's result: Eq. 5 in P_s, Eq. 7 and a promotion check in P_d. ``outcome`` (the objects'
-        final positions) updates the individual's novelty the same way. The genes stay as they are."""
-        if outcome is not None:
+        final positions) updates the individual's novelty the same way, where the rank reads it (else the archive
+        of outcomes would grow the populations file for nothing). The genes stay as they are."""
+        if outcome is not None and self.config.rank == 'novelty':
             novelty = self.novelty(outcome)
             if source == SUCCESS:
                 individual.novelty = self.config.ema_old * individual.novelty + self.config.ema_new * novelty

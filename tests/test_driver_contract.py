@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import os
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -34,7 +35,10 @@ LOCAL = {'sim': ('erlap_sim', 'sim_node'), 'skeleton': ('erlap_driver_skeleton',
 @pytest.fixture(params=['external'] if EXTERNAL else list(LOCAL))
 def driver(request, launch, ros):
     if EXTERNAL is None:
-        launch(*LOCAL[request.param], '--ros-args', '-p', 'task:=lift', '-r', '__ns:=/contract')
+        # a local driver runs unpaced, unless the test asks for its control steps to take real time
+        realtime = request.node.get_closest_marker('realtime')
+        pace = ['-p', 'realtime_factor:=1.0'] if realtime else []
+        launch(*LOCAL[request.param], '--ros-args', '-p', 'task:=lift', *pace, '-r', '__ns:=/contract')
     ns = (EXTERNAL or '/contract').rstrip('/')
     return {'ns': ns, 'kind': request.param, 'reset': ros.service(ResetEpisode, f'{ns}/reset_episode', timeout=60),
             'step': ros.service(StepPrimitive, f'{ns}/step_primitive'),
@@ -189,37 +193,34 @@ def test_a_second_session_has_a_world_of_its_own_or_waits_its_turn_on_the_arm(ro
     assert mine.error_code == PrimitiveResult.ARM_BUSY and other in mine.error_message
 
 
+@pytest.mark.realtime      # as a real arm: a cancel then lands mid-motion on any CPU, under any load
 def test_action_gives_feedback_per_control_step_and_honours_cancel(ros, driver):
     spec = reset(ros, driver).spec
     p = max(spec.primitives, key=lambda q: q.execution_length)
     feedback = []
     goal = ExecutePrimitive.Goal(session=SESSION)
     goal.primitive = Primitive(type=p.type, params=[0.0] * len(p.low))
+    began = time.monotonic()
     _, response = ros.execute(driver['action'], goal, feedback=lambda f: feedback.append(f.feedback.low_level_steps))
+    # l control periods of motion take at least l periods of time (a lower bound: it holds on any CPU)
+    assert time.monotonic() - began >= 0.95 * p.execution_length * spec.control_period
     assert response.result.result.error_code == PrimitiveResult.OK
     assert response.result.result.execution_length == p.execution_length
     # feedback is a topic (keep-last): a client may miss some, but what arrives counts up within l
     assert feedback and feedback == sorted(feedback) and 1 <= feedback[0] and feedback[-1] <= p.execution_length
 
-    # cancel at the first feedback of a long reach; a fast driver may finish before the cancel lands,
-    # so try a few times: a cancel that lands must end the goal CANCELED and the episode with it
-    far = Primitive(type=p.type, params=[1.0] * len(p.low))
-    outcomes = []
-    for attempt in range(5):
-        reset(ros, driver, seed=2 + attempt)
-        started = threading.Event()
-        goal = ExecutePrimitive.Goal(session=SESSION, primitive=far)
-        handle = ros.on_executor(lambda goal=goal, started=started: driver['action'].send_goal_async(
-            goal, feedback_callback=lambda _f: started.set()))
-        assert handle.accepted and started.wait(60)
-        ros.on_executor(handle.cancel_goal_async)
-        result = ros.on_executor(handle.get_result_async).result.result
-        outcomes.append(result.error_code)
-        assert result.error_code in (PrimitiveResult.CANCELED, PrimitiveResult.OK), result.error_message
-        if result.error_code == PrimitiveResult.CANCELED:
-            assert step(ros, driver, p.type, np.zeros(len(p.low))).error_code == PrimitiveResult.EPISODE_OVER
-            break
-    assert PrimitiveResult.CANCELED in outcomes, f'no cancel landed mid-motion in 5 tries: {outcomes}'
+    # cancel at the first feedback of a long reach (l control periods of real time): the goal ends
+    # CANCELED before its last control step, and the episode with it
+    reset(ros, driver, seed=2)
+    started = threading.Event()
+    goal = ExecutePrimitive.Goal(session=SESSION, primitive=Primitive(type=p.type, params=[1.0] * len(p.low)))
+    handle = ros.on_executor(lambda: driver['action'].send_goal_async(
+        goal, feedback_callback=lambda _f: started.set()))
+    assert handle.accepted and started.wait(60)
+    ros.on_executor(handle.cancel_goal_async)
+    result = ros.on_executor(handle.get_result_async).result.result
+    assert result.error_code == PrimitiveResult.CANCELED, result.error_message
+    assert step(ros, driver, p.type, np.zeros(len(p.low))).error_code == PrimitiveResult.EPISODE_OVER
 
 
 def test_joint_states_and_grip_pose_follow_every_primitive(ros, driver):

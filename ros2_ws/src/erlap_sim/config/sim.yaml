@@ -10,4 +10,5 @@
     workspace_low: [0.0]        # [x, y, z] in m to override the task's workspace; [0.0] keeps it
     workspace_high: [0.0]
     feedback_every: 1           # control steps between ExecutePrimitive feedback messages
+    realtime_factor: 0.0        # pace control steps at this many times real time (1.0 = real time); 0 = unpaced
     action_result_timeout: 1.0  # s a finished goal's result stays available to a client that asks late

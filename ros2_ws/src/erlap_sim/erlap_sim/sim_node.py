@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import threading
+import time
 import traceback
 from dataclasses import dataclass
 
@@ -46,6 +47,7 @@ SIM_NODE_PARAMETERS = {
     'workspace_low': [0.0],            # [x, y, z]; [0.0] = the task's own
     'workspace_high': [0.0],
     'feedback_every': 1,               # control steps between action feedbacks
+    'realtime_factor': 0.0,            # control steps paced at this many times real time; 0 = unpaced
     'action_result_timeout': 1.0,      # s a finished goal's result stays available
 }
 
@@ -177,7 +179,7 @@ class SimNode(Node):
             env, failed = session.env, False
             try:
                 result = result_to_msg(env.step(int(primitive.type), np.asarray(primitive.params, dtype=float),
-                                                on_control_step))
+                                                self._paced(on_control_step, env.spec.control_period)))
             except PrimitiveError as err:
                 result = PrimitiveResult(error_code=int(err.code), error_message=err.message,
                                          observation=env.observation.tolist(), episode_length=env.episode_length,
@@ -191,6 +193,19 @@ class SimNode(Node):
                 self._publish_state(name, env)
         self.after_step(name, result)
         return result
+
+    def _paced(self, on_control_step, period: float):
+        """``on_control_step``, first waiting until the control step is due at ``realtime_factor``: to watch
+        the arm at its real speed, or to stand in for a driver whose arm takes its control period."""
+        factor = float(self._param('realtime_factor'))
+        if factor <= 0.0:
+            return on_control_step
+        start = time.monotonic()
+
+        def paced(done: int, total: int) -> bool:
+            time.sleep(max(0.0, start + done * period / factor - time.monotonic()))
+            return on_control_step is None or on_control_step(done, total)
+        return paced
 
     # -- hooks of a driver with one arm for all sessions (the sim gives each session a world of its own)
     def admit(self, session: str) -> None:

@@ -25,7 +25,7 @@ def test_the_committed_table_is_what_its_records_render(tmp_path, table):
                for r in records)
 
 
-def fake_run(run: Path, episodes: int = 300, evaluation: float = 0.97) -> None:
+def fake_run(run: Path, episodes: int = 300, evaluation: float = 0.97, rl_steps: int = 10_000) -> None:
     """What scripts/train leaves, in small: episodes.csv, evaluation, summary, config, the bag's audit."""
     (run / 'bag' / 'audit').mkdir(parents=True)
     with open(run / 'episodes.csv', 'w', newline='') as f:
@@ -39,7 +39,7 @@ def fake_run(run: Path, episodes: int = 300, evaluation: float = 0.97) -> None:
     (run / 'summary.json').write_text(json.dumps({'interrupted': False, 'wall_minutes': 12.5, 'restarts': {'sim1': 1},
                                                   'cpu': {'model': 'AMD EPYC', 'flags': ['avx2', 'fma']},
                                                   'update_precision': 'float32'}))
-    (run / 'config.json').write_text(json.dumps({'commit': 'abc1234', 'task': 'lift'}))
+    (run / 'config.json').write_text(json.dumps({'commit': 'abc1234', 'task': 'lift', 'rl_steps': rl_steps}))
     (run / 'bag' / 'audit' / 'summary.json').write_text(json.dumps({'by_source': {'rl': 1500, 'p_s': 700,
                                                                                   'p_d': 798}}))
     with open(run / 'bag' / 'audit' / 'proportion.csv', 'w') as f:
@@ -73,7 +73,7 @@ def grid_root(tmp_path, monkeypatch):
 def test_the_grid_runs_only_cells_without_a_record(tmp_path, grid_root, capsys):
     # seed 0 has a record; seed 1 finished but the command stopped before writing it; seed 2 never ran
     spec = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')['table1']
-    fake_run(tmp_path / 'runs' / 'table1' / 'lift' / 'ERLAP-seed1')
+    fake_run(tmp_path / 'runs' / 'table1' / 'lift' / 'ERLAP-seed1', rl_steps=grid.learner_rl_steps(spec, 'lift', 'ERLAP'))
     fake_run(tmp_path / 'other')
     grid.write_record(tmp_path / 'results' / 'table1' / 'lift' / 'ERLAP-seed0.json',
                       grid.build_record(tmp_path / 'other', 'table1', spec, 'lift', 'ERLAP', 0))
@@ -114,7 +114,35 @@ def test_a_cell_made_with_other_learner_params_is_superseded_and_runs_again(tmp_
     table = (tmp_path / 'docs' / 'table1.md').read_text()
     assert '| ERLAP | — | — | — | — | — | 97.0 ± 0.0 (1) |' in table
     assert '## Superseded cells' in table
-    assert '(total 2,998) | 12 min | abc1234 | AMD EPYC, float32 | defaults |' in table
+    assert '(total 2,998) | 12 min | abc1234 | AMD EPYC, float32 | defaults | 60,000 |' in table
+
+
+def test_a_raised_budget_continues_finished_runs_from_their_checkpoints(tmp_path, grid_root, monkeypatch, capsys):
+    spec = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')['table1']
+    budget, steps = spec['tasks']['lift'][1], grid.learner_rl_steps(spec, 'lift', 'ERLAP')
+    runs = tmp_path / 'runs' / 'table1' / 'lift'
+    # seed 0: a record and its finished run, both of half the budget; seed 1: a record of the budget;
+    # seed 2: a finished run of more RL steps than the budget gives, with no record
+    for seed, rl_steps in ((0, steps // 2), (1, steps), (2, 2 * steps)):
+        fake_run(runs / f'ERLAP-seed{seed}', rl_steps=rl_steps)
+        (runs / f'ERLAP-seed{seed}' / 'checkpoints').mkdir()
+        (runs / f'ERLAP-seed{seed}' / 'checkpoints' / 'learner.pt').write_bytes(b'saved')
+        if seed < 2:
+            record = grid.build_record(runs / f'ERLAP-seed{seed}', 'table1', spec, 'lift', 'ERLAP', seed)
+            grid.write_record(grid.record_path('table1', 'lift', 'ERLAP', seed),
+                              record | {'budget_env_steps': budget // 2 if seed == 0 else budget})
+    started = []
+    monkeypatch.setattr(grid, 'run_grid', lambda table, spec, todo, jobs, domain: started.extend(todo))
+    assert grid.main(['table1', '--tasks', 'lift', '--variants', 'ERLAP']) == 0
+    out = capsys.readouterr().out
+    assert f'seed 0: record of a {budget // 2:,}-step budget' in out and f'continued to {steps:,}' in out
+    assert '1 of 3 cells done; 2 to run' in out and started == [('lift', 'ERLAP', 0), ('lift', 'ERLAP', 2)]
+    assert (tmp_path / 'results' / 'table1' / 'lift' / 'superseded' / 'ERLAP-seed0.json').is_file()
+    seed0 = runs / 'ERLAP-seed0'
+    assert (seed0 / 'summary.json').is_file() and not grid.finished(seed0)       # it resumes, its time adds up
+    assert grid.prepare(seed0, None) is True and (seed0 / 'episodes.csv').is_file()  # kept, to go on from
+    assert (runs / 'superseded' / 'ERLAP-seed2').is_dir() and not (runs / 'ERLAP-seed2').exists()
+    assert grid.record_path('table1', 'lift', 'ERLAP', 1).is_file()
 
 
 def test_each_operator_s_offspring_that_reached_the_goal_are_summed_over_a_task_s_runs(tmp_path):

@@ -150,8 +150,7 @@ def prepare(run: Path, earlier: Path | None) -> bool:
     if earlier is None:
         return False
     shutil.copytree(earlier, run, symlinks=True)
-    for stale in ('evaluation.json', 'summary.json'):     # written again when the continued run ends
-        (run / stale).unlink()
+    (run / 'evaluation.json').unlink()      # written again when the continued run ends; summary.json adds to its time
     return True
 
 

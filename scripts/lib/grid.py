@@ -9,7 +9,8 @@ that finished leaves results/<table>/<task>/<variant>-seed<k>.json (evaluation, 
 source, steps to 90 %, wall time, commit, CPU) and no bag or checkpoint. A cell with a record is done; one
 stopped part way resumes from its checkpoint; the command can be stopped at any moment (Ctrl-C or SIGTERM) and
 run again. A record or a run made with other learner params than grid.yaml now lays over its task is superseded:
-it moves to a superseded/ folder beside it (the rendered table lists it apart) and the cell runs again.
+it moves to a superseded/ folder beside it (the rendered table lists it apart) and the cell runs again. So is
+a record of another budget; a finished run of a smaller budget then continues from its checkpoint.
 """
 
 from __future__ import annotations
@@ -144,6 +145,16 @@ def current(made_with: dict, spec: dict, task: str) -> bool:
     return bool(made_with) and [Path(p).name for p in made_with.get('learner_params') or []] == settings(spec, task)
 
 
+def done(record: dict, spec: dict, task: str) -> bool:
+    """A record of grid.yaml's settings and budget for its task: its cell needs no run."""
+    return current(record, spec, task) and record.get('budget_env_steps') == spec['tasks'][task][1]
+
+
+def learner_rl_steps(spec: dict, task: str, variant: str) -> int:
+    """The learner's RL primitives of a cell; ERLAP's evolver runs the rest of the task's budget."""
+    return int(spec['tasks'][task][1] * VARIANTS[variant][1])
+
+
 def supersede_stale(table: str, spec: dict, cell: tuple[str, str, int], dry_run: bool) -> None:
     """Set aside the cell's record and run if they were made with other settings than grid.yaml's now."""
     task, variant, seed = cell
@@ -156,13 +167,37 @@ def supersede_stale(table: str, spec: dict, cell: tuple[str, str, int], dry_run:
                 supersede(path)
 
 
+def fit_to_budget(table: str, spec: dict, cell: tuple[str, str, int], dry_run: bool) -> None:
+    """After grid.yaml changed a task's budget: set aside the cell's record of the old budget; a finished run
+    of a smaller one continues from its checkpoint to the new budget, one of a larger one starts anew."""
+    task, variant, seed = cell
+    record, run = record_path(table, *cell), ROOT / 'runs' / table / task / cell_name(variant, seed)
+    budget, steps, will = spec['tasks'][task][1], learner_rl_steps(spec, task, variant), 'to be ' if dry_run else ''
+    made = read_json(record)
+    if made and made.get('budget_env_steps') != budget:
+        print(f'  {task} {variant} seed {seed}: record of a {made.get("budget_env_steps", 0):,}-step budget, '
+              f'{will}set aside in superseded/', flush=True)
+        if not dry_run:
+            supersede(record)
+    config = read_json(run / 'config.json')
+    ran = config.get('rl_steps', config.get('steps', 0))        # older runs: steps
+    if finished(run) and ran < steps:
+        print(f'  {task} {variant} seed {seed}: run finished at {ran:,} RL steps, {will}continued to {steps:,}',
+              flush=True)
+        if not dry_run:
+            (run / 'evaluation.json').unlink()      # unfinished, it resumes from its checkpoint
+    elif ran > steps:
+        print(f'  {task} {variant} seed {seed}: run of {ran:,} RL steps, more than {steps:,}, '
+              f'{will}set aside in superseded/', flush=True)
+        if not dry_run:
+            supersede(run)
+
+
 def train_command(run: Path, spec: dict, task: str, variant: str, seed: int, resume: bool) -> list[str]:
-    options, share = VARIANTS[variant]
-    options = [*options, *task_options(spec, task)]
-    steps = int(spec['tasks'][task][1] * share)       # the learner's RL primitives; ERLAP's evolver runs the rest
+    options = [*VARIANTS[variant][0], *task_options(spec, task)]
     return [sys.executable, str(ROOT / 'scripts/lib/train.py'), '--task', task, '--reward-mode', spec['reward_mode'],
-            '--rl-steps', str(steps), '--seed', str(seed), '--run-dir', str(run), *(['--resume'] if resume else []),
-            *options]
+            '--rl-steps', str(learner_rl_steps(spec, task, variant)), '--seed', str(seed), '--run-dir', str(run),
+            *(['--resume'] if resume else []), *options]
 
 
 terminated = False
@@ -233,11 +268,14 @@ def main(argv=None) -> int:
     chosen = cells(spec, args.tasks and args.tasks.split(','), args.variants and args.variants.split(','))
     for cell in chosen:
         supersede_stale(args.table, spec, cell, args.dry_run)
-    todo = [c for c in chosen if not current(read_json(record_path(args.table, *c)), spec, c[0])]
+        fit_to_budget(args.table, spec, cell, args.dry_run)
+    todo = [c for c in chosen if not done(read_json(record_path(args.table, *c)), spec, c[0])]
     # a run that finished but whose record is missing (the command was stopped in between) only needs one
     for task, variant, seed in list(todo):
         run = ROOT / 'runs' / args.table / task / cell_name(variant, seed)
-        if finished(run) and current(read_json(run / 'config.json'), spec, task):
+        config = read_json(run / 'config.json')
+        if finished(run) and current(config, spec, task) and config.get('rl_steps') == learner_rl_steps(
+                spec, task, variant):
             write_record(record_path(args.table, task, variant, seed),
                          build_record(run, args.table, spec, task, variant, seed))
             todo.remove((task, variant, seed))

@@ -197,10 +197,11 @@ def cells_section(table: str, tasks: list[str], records: list[dict], root: Path)
     lines += [cell_line(r) for r in sorted(records, key=lambda r: (order.get(r['task'], 99), r['variant'], r['seed']))]
     superseded = [json.loads(p.read_text()) for p in sorted((root / 'results' / table).glob('*/superseded/*.json'))]
     if superseded:
-        lines += ['', '## Superseded cells', '', 'Made with other learner params than the task has now, so '
-                  'outside the tables above; kept as what those settings gave.', '',
-                  head + ' learner params |', '|---' * 10 + '|']
-        lines += [cell_line(r)[:-1] + f"| {', '.join(r.get('learner_params') or ['defaults'])} |" for r in superseded]
+        lines += ['', '## Superseded cells', '', 'Made with other learner params or another budget than the task '
+                  'has now, so outside the tables above; kept as what those settings gave.', '',
+                  head + ' learner params | budget |', '|---' * 11 + '|']
+        lines += [cell_line(r)[:-1] + f"| {', '.join(r.get('learner_params') or ['defaults'])} | "
+                  f"{r.get('budget_env_steps', 0):,} |" for r in superseded]
     return lines
 
 

@@ -230,7 +230,9 @@ def finish(args, run: Path, supervisor: Supervisor, interrupted: bool, ended: st
     subprocess.run([str(ROOT / 'scripts' / 'audit_bag'), str(run / 'bag')])
     reached = time_to_success(read_episodes(run))
     learner = read_json(run / 'learner.json')     # what the learner computed with, as it resolved it
-    summary = {'wall_minutes': round(wall / 60, 2), 'interrupted': interrupted, 'ended': ended,
+    # a resumed run adds its time to what the run's earlier parts took (parts killed before a summary: not counted)
+    earlier = read_json(run / 'summary.json').get('wall_minutes', 0.0) if args.resume else 0.0
+    summary = {'wall_minutes': round(earlier + wall / 60, 2), 'interrupted': interrupted, 'ended': ended,
                'evaluation': result, 'training_success_reached': reached,
                'cpu': learner.get('cpu', cpu_info().record()), 'update_precision': learner.get('update_precision'),
                'restarts': supervisor.restarts, 'restart_events': supervisor.events,

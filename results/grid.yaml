@@ -7,7 +7,7 @@ table1:
   tasks:            # task: [column, budget]
     lift: [LIF, 20000]
     pick_place: [PAP, 40000]
-    nut_assembly: [NAS, 60000]
+    nut_assembly: [NAS, 100000]   # at 60,000 one seed of two was still climbing (64 %): its first successes came late
     peg_insert: [PIN, 60000]
     cleanup: [CUP, 80000]
     stack: [STA, 60000]

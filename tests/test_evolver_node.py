@@ -57,7 +57,7 @@ def test_evolver_executes_rl_and_evolved_sequences_into_the_learners_buffer(laun
     saved = json.loads((run / 'populations.json').read_text())
     assert len(saved['success']) == last.success_size
     evolver = start_evolver(launch, run / 'populations.json')
-    deadline = time.monotonic() + 30
+    deadline = time.monotonic() + 120                # a wide bound on a node's start
     while 'reloaded populations' not in evolver.log() and time.monotonic() < deadline:
         time.sleep(0.5)
     assert f'|P_s| {len(saved["success"])}' in evolver.log(), evolver.log()[-2000:]

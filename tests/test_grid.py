@@ -73,13 +73,16 @@ def grid_root(tmp_path, monkeypatch):
 def test_the_grid_runs_only_cells_without_a_record(tmp_path, grid_root, capsys):
     # seed 0 has a record; seed 1 finished but the command stopped before writing it; seed 2 never ran
     spec = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')['table1']
-    fake_run(tmp_path / 'runs' / 'table1' / 'lift' / 'ERLAP-seed1', rl_steps=grid.learner_rl_steps(spec, 'lift', 'ERLAP'))
+    steps = grid.learner_rl_steps(spec, 'lift', 'ERLAP')
+    fake_run(tmp_path / 'runs' / 'table1' / 'lift' / 'ERLAP-seed1', rl_steps=steps)
     fake_run(tmp_path / 'other')
     grid.write_record(tmp_path / 'results' / 'table1' / 'lift' / 'ERLAP-seed0.json',
                       grid.build_record(tmp_path / 'other', 'table1', spec, 'lift', 'ERLAP', 0))
     assert grid.main(['table1', '--tasks', 'lift', '--variants', 'ERLAP', '--dry-run']) == 0
     out = capsys.readouterr().out
     assert '2 of 3 cells done; 1 to run' in out and 'lift ERLAP seed 2' in out
+    assert grid.main(['table1', '--tasks', 'lift', '--variants', 'ERLAP', '--seeds', '0,1', '--dry-run']) == 0
+    assert '2 of 2 cells done; 0 to run' in capsys.readouterr().out
     assert (tmp_path / 'results' / 'table1' / 'lift' / 'ERLAP-seed1.json').is_file()
     assert '| ERLAP | 97.0 ± 0.0 (2) |' in (tmp_path / 'docs' / 'table1.md').read_text()
     command = grid.train_command(tmp_path / 'r', spec, 'lift', 'ERLAP', 2, resume=False)

@@ -1,6 +1,6 @@
 """scripts/reproduce: the paper's tables as one resumable grid of runs, each leaving a small committed record.
 
-  scripts/reproduce table1 [--jobs 2] [--tasks lift,stack] [--variants ERLAP,MAPLE] [--dry-run]
+  scripts/reproduce table1 [--jobs 2] [--tasks lift,stack] [--variants ERLAP,MAPLE] [--seeds 0,1] [--dry-run]
   scripts/reproduce table1 --render         # docs/table1.md and its figures from results/table1/ alone
 
 The grid (tasks with their budgets, variants with their seeds, the paper's figures) is results/grid.yaml.
@@ -36,11 +36,11 @@ ROOT = Path(__file__).resolve().parents[2]
 CURVE_POINTS = 100         # a record's curves are downsampled to about this many points
 
 
-def cells(spec: dict, tasks=None, variants=None) -> list[tuple[str, str, int]]:
+def cells(spec: dict, tasks=None, variants=None, seeds=None) -> list[tuple[str, str, int]]:
     """(task, variant, seed) of a table, tasks in the table's column order."""
     return [(task, variant, seed) for task in spec['tasks'] if not tasks or task in tasks
-            for variant, seeds in spec['variants'].items() if not variants or variant in variants
-            for seed in range(seeds)]
+            for variant, n in spec['variants'].items() if not variants or variant in variants
+            for seed in range(n) if seeds is None or seed in seeds]
 
 
 def cell_name(variant: str, seed: int) -> str:
@@ -258,6 +258,7 @@ def main(argv=None) -> int:
     parser.add_argument('--jobs', type=int, default=2, help='runs at once, on ROS domains $ROS_DOMAIN_ID, +1, ...')
     parser.add_argument('--tasks', help='comma-separated; default: every task of the table')
     parser.add_argument('--variants', help='comma-separated; default: every variant of the table')
+    parser.add_argument('--seeds', help="comma-separated, of those the table gives a variant; default: all")
     parser.add_argument('--dry-run', action='store_true', help='say which cells would run, and run none')
     parser.add_argument('--render', action='store_true', help='only render docs/<table>.md from the records')
     args = parser.parse_args(argv)
@@ -265,7 +266,8 @@ def main(argv=None) -> int:
     if args.render:
         print(render(args.table, spec, ROOT))
         return 0
-    chosen = cells(spec, args.tasks and args.tasks.split(','), args.variants and args.variants.split(','))
+    chosen = cells(spec, args.tasks and args.tasks.split(','), args.variants and args.variants.split(','),
+                   args.seeds and [int(k) for k in args.seeds.split(',')])
     for cell in chosen:
         supersede_stale(args.table, spec, cell, args.dry_run)
         fit_to_budget(args.table, spec, cell, args.dry_run)

@@ -199,3 +199,13 @@ def test_train_refuses_a_domain_where_another_run_is(launch, tmp_path):
     assert done.returncode == 2, done.stdout[-2000:]
     assert 'another ERLAP run is on ROS domain' in done.stderr and '/sim1/sim' in done.stderr
     assert not (tmp_path / 'run').exists()                   # nothing started, nothing written
+
+
+def test_every_variant_of_compare_parses_and_has_a_colour_of_its_own():
+    from compare import COLORS, VARIANTS
+    from train import parse_args
+    assert set(COLORS) == set(VARIANTS) and len(set(COLORS.values())) == len(COLORS)
+    for options, share in VARIANTS.values():
+        parse_args(['--task', 'reach', *options])          # argparse exits on an unknown option or value
+        assert 0 < share <= 1
+    assert parse_args(['--task', 'reach', *VARIANTS['ERLAP-novelty'][0]]).rank == 'novelty'

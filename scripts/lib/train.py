@@ -155,7 +155,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument('--gene-frame', choices=GENE_FRAMES,
                         help="the evolver's genes: object (relative to the scene elements) or world (the paper's)")
     parser.add_argument('--rank', choices=RANKS,
-                        help="what P_s keeps: the fittest (the paper's) or success rate first, then fitness")
+                        help="what P_s keeps: the fittest (the paper's), success rate first, or the fittest with ties "
+                             "broken by novelty")
     parser.add_argument('--max-length', type=int, default=MAX_EXECUTION_LENGTH, help='cap L on the execution length')
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--no-evolver', action='store_true', help='evolution off: the MAPLE-like baseline')

@@ -89,6 +89,9 @@ class TwinEnv(PrimitiveEnv):
         super().__init__(config)
         self.controller = TwinController(self.model, self.data, arm, perception, self.task.free_qpos)
 
+    def settle(self) -> None:
+        """Nothing: the twin is not simulated; the arm's home() leaves the real scene at rest."""
+
     def reset(self, seed: int) -> np.ndarray:
         super().reset(seed)             # the twin's task state for this seed (sizes, LTL formula)
         self.controller.arm.home(self.seed)

@@ -149,14 +149,17 @@ class PrimitiveEnv:
         self.controller.reset(HOME_QPOS + noise, FINGER_OPEN)
         self.task.reset(self.model, self.data, rng)
         mujoco.mj_forward(self.model, self.data)
-        # let objects settle on the table with the arm holding still (not charged to the episode)
-        mujoco.mj_step(self.model, self.data, nstep=self.controller.substeps * 4)
+        self.settle()
         self.episode_length = 0
         self.done = False
         if self.progression is not None:
             self.formula = self.progression.initial
         self._obs = self._observe()
         return self._obs.copy()
+
+    def settle(self) -> None:
+        """Let the objects settle on the table with the arm holding still (not charged to the episode)."""
+        mujoco.mj_step(self.model, self.data, nstep=self.controller.substeps * 4)
 
     def validate(self, ptype: int, params) -> prim.PrimitiveSpec:
         """Check a request without executing it; raises PrimitiveError."""

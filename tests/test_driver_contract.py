@@ -229,8 +229,7 @@ def test_joint_states_and_grip_pose_follow_every_primitive(ros, driver):
     ros.node.create_subscription(PoseStamped, f'{driver["ns"]}/grip_pose', poses.append, 10)
     spec = reset(ros, driver).spec
     p = spec.primitives[0]
-    import time
-    deadline = time.monotonic() + 10
+    deadline = time.monotonic() + 60        # a wide bound on discovery of the two subscriptions
     while not (joints and poses) and time.monotonic() < deadline:
         step(ros, driver, p.type, np.zeros(len(p.low)))
         time.sleep(0.2)

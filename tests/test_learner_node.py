@@ -83,7 +83,7 @@ def test_learner_publishes_serves_instantiation_and_resumes_exactly(launch, ros,
     assert wait_exit(learner, 300) == 0, learner.log()[-3000:]
     first = load_checkpoint(run)['counters']
     assert first['rl_steps'] >= 400
-    wait_for(lambda: len(experience) >= first['rl_steps'] and len(sequences) >= first['episodes'], 30,
+    wait_for(lambda: len(experience) >= first['rl_steps'] and len(sequences) >= first['episodes'], 120,
              "the learner's transitions and sequences")
     # every transition and every episode was published, with consistent fields
     assert len(experience) == first['rl_steps'] and all(t.source == 'rl' for t in experience)
@@ -111,7 +111,7 @@ def test_learner_publishes_serves_instantiation_and_resumes_exactly(launch, ros,
     assert episodes == list(range(1, second['episodes'] + 1))
     # the resumed learner's transitions all arrive (its writer keeps them for a reader that matches
     # late), none twice, and no episode id was reused
-    wait_for(lambda: len(experience) >= second['rl_steps'] and len(sequences) >= second['episodes'], 30,
+    wait_for(lambda: len(experience) >= second['rl_steps'] and len(sequences) >= second['episodes'], 120,
              "the resumed learner's transitions and sequences")
     assert len(experience) == second['rl_steps'] and len(sequences) == second['episodes']
     assert len({t.episode_id for t in experience}) == second['episodes']

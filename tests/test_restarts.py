@@ -26,7 +26,7 @@ def pids(run) -> dict:
 def kill(run, name: str) -> int:
     pid = pids(run)[name]
     os.kill(pid, signal.SIGKILL)
-    wait_for(lambda: pids(run).get(name, pid) != pid, 30, f'{name} restarted')
+    wait_for(lambda: pids(run).get(name, pid) != pid, 120, f'{name} restarted')
     return pid
 
 

@@ -163,6 +163,15 @@ def test_each_operator_s_offspring_that_reached_the_goal_are_summed_over_a_task_
     assert render_table.operators_section(spec, [r | {'offspring_by_operator': {}} for r in records]) == []
 
 
+def test_a_running_cell_s_progress_is_its_counted_env_steps_and_recent_training_success(tmp_path):
+    assert grid.progress(tmp_path / 'nothing yet', 20_000) == 'starting'
+    fake_run(tmp_path / 'run')          # 300 episodes, successful from episode 150 on
+    assert grid.progress(tmp_path / 'run', 20_000) == ('2,998 of 20,000 env steps (15%), training success 100% '
+                                                       'over the last 100 episodes')
+    assert grid.progress(tmp_path / 'run', 20_000, window=300).startswith('2,998') and '50%' in grid.progress(
+        tmp_path / 'run', 20_000, window=300)
+
+
 def test_a_sigterm_to_the_grid_stops_its_runs_as_ctrl_c_would(tmp_path, grid_root, monkeypatch):
     """The runs get SIGINT (they save their state and end) and the grid returns 130, like a Ctrl-C."""
     import signal

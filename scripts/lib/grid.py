@@ -200,6 +200,19 @@ def train_command(run: Path, spec: dict, task: str, variant: str, seed: int, res
             *(['--resume'] if resume else []), *options]
 
 
+def progress(run: Path, budget: int, window: int = 100) -> str:
+    """Where a running cell stands: total env steps of its budget (counted by the learner), and the training
+    success of its last ``window`` RL episodes."""
+    rows = read_episodes(run)
+    if not rows:
+        return 'starting'
+    last = rows[-1]
+    steps = int(last['rl_steps']) + int(last.get('evolver_steps') or 0)
+    recent = [float(r['success']) for r in rows[-window:]]
+    return (f'{steps:,} of {budget:,} env steps ({steps / budget:.0%}), training success '
+            f'{sum(recent) / len(recent):.0%} over the last {len(recent)} episodes')
+
+
 terminated = False
 
 
@@ -209,39 +222,54 @@ def stop_on_sigterm(signum, frame) -> None:
     raise KeyboardInterrupt
 
 
-def run_grid(table: str, spec: dict, todo: list[tuple[str, str, int]], jobs: int, base_domain: int) -> None:
-    """Run the cells ``jobs`` at a time on ROS domains of their own; write each record as its run finishes."""
-    free, running = list(range(base_domain, base_domain + jobs)), {}
+def start_cell(table: str, spec: dict, cell: tuple[str, str, int], domain: int) -> subprocess.Popen:
+    """Start (or resume) a cell's run on ``domain``, its output appended to the log beside its run directory."""
+    task, variant, seed = cell
+    run = ROOT / 'runs' / table / task / cell_name(variant, seed)
+    resume = prepare(run, None)
+    run.parent.mkdir(parents=True, exist_ok=True)
+    log = run.parent / f'{cell_name(variant, seed)}.log'
+    print(f'== {task} {variant} seed {seed}: {"resumed" if resume else "started"} on ROS domain {domain}'
+          f', output in {log}', flush=True)
+    with open(log, 'a') as sink:
+        return subprocess.Popen(train_command(run, spec, task, variant, seed, resume), stdout=sink,
+                                stderr=subprocess.STDOUT, env={**os.environ, 'ROS_DOMAIN_ID': str(domain)})
+
+
+def end_cell(table: str, spec: dict, cell: tuple[str, str, int], returncode: int, minutes: float) -> None:
+    """A cell's run has exited: the record of a finished run, and the rendered table; or say it failed."""
+    task, variant, seed = cell
+    run = ROOT / 'runs' / table / task / cell_name(variant, seed)
+    if returncode == 0 and finished(run):
+        write_record(record_path(table, *cell), build_record(run, table, spec, *cell))
+        print(f'== {task} {variant} seed {seed}: done in {minutes:.0f} min, record written', flush=True)
+        render(table, spec, ROOT)
+    else:
+        print(f'== {task} {variant} seed {seed}: failed (exit {returncode}); see its log', file=sys.stderr, flush=True)
+
+
+def run_grid(table: str, spec: dict, todo: list[tuple[str, str, int]], jobs: int, base_domain: int,
+             report_every: float = 300.0) -> None:
+    """Run the cells ``jobs`` at a time on ROS domains of their own; write each record as its run finishes;
+    say where each running cell stands every ``report_every`` s."""
+    free, running, reported = list(range(base_domain, base_domain + jobs)), {}, time.monotonic()
     try:
         while todo or running:
             while todo and free:
-                (task, variant, seed), domain = todo.pop(0), free.pop(0)
-                run = ROOT / 'runs' / table / task / cell_name(variant, seed)
-                resume = prepare(run, None)
-                run.parent.mkdir(parents=True, exist_ok=True)
-                log = run.parent / f'{cell_name(variant, seed)}.log'
-                print(f'== {task} {variant} seed {seed}: {"resumed" if resume else "started"} on ROS domain {domain}'
-                      f', output in {log}', flush=True)
-                with open(log, 'a') as sink:
-                    proc = subprocess.Popen(train_command(run, spec, task, variant, seed, resume), stdout=sink,
-                                            stderr=subprocess.STDOUT, env={**os.environ, 'ROS_DOMAIN_ID': str(domain)})
-                running[proc] = (task, variant, seed, domain, time.monotonic())
+                cell, domain = todo.pop(0), free.pop(0)
+                running[start_cell(table, spec, cell, domain)] = (cell, domain, time.monotonic())
             time.sleep(2.0)
-            for proc, (task, variant, seed, domain, t0) in list(running.items()):
-                if proc.poll() is None:
-                    continue
-                del running[proc]
-                free.append(domain)
-                run = ROOT / 'runs' / table / task / cell_name(variant, seed)
-                if proc.returncode == 0 and finished(run):
-                    write_record(record_path(table, task, variant, seed),
-                                 build_record(run, table, spec, task, variant, seed))
-                    print(f'== {task} {variant} seed {seed}: done in {(time.monotonic() - t0) / 60:.0f} min, '
-                          'record written', flush=True)
-                    render(table, spec, ROOT)
-                else:
-                    print(f'== {task} {variant} seed {seed}: failed (exit {proc.returncode}); see its log',
-                          file=sys.stderr, flush=True)
+            for proc, (cell, domain, t0) in list(running.items()):
+                if proc.poll() is not None:
+                    del running[proc]
+                    free.append(domain)
+                    end_cell(table, spec, cell, proc.returncode, (time.monotonic() - t0) / 60)
+            if running and time.monotonic() - reported >= report_every:
+                reported = time.monotonic()
+                for (task, variant, seed), _, t0 in running.values():
+                    run = ROOT / 'runs' / table / task / cell_name(variant, seed)
+                    print(f'   {task} {variant} seed {seed}, {(reported - t0) / 60:.0f} min: '
+                          f'{progress(run, spec["tasks"][task][1])}', flush=True)
     except KeyboardInterrupt:          # each run saves its state and ends
         print('stopping: the runs save their state; the same command continues them', flush=True)
         if terminated:                 # a Ctrl-C reached the runs too; a SIGTERM reached only this process

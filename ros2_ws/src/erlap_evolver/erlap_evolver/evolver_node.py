@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 from erlap_core.calls import call_service_retrying, run_node
-from erlap_core.experience import Experience, execution_id
+from erlap_core.experience import Experience
 from erlap_core.messages import experience_to_msg, floats, msg_to_record
 from erlap_core.sim_client import SimClient
 from erlap_core.topics import (
@@ -36,12 +36,10 @@ from erlap_msgs.msg import PopulationSummary, PrimitiveSequence, Transition
 from erlap_msgs.srv import InstantiatePrimitive
 from rclpy.node import Node
 
-from .execution import execute
+from .evolver import PLACEMENTS, Evolver
 from .frames import OBJECT_FRAME, SceneFrames
-from .operators import Gene, Library, OperatorConfig
-from .population import DEVELOPMENT, SUCCESS, EvolverConfig, Individual, Populations, PopulationsMismatch
-
-PLACEMENTS = ('fresh', 'own')
+from .operators import Library, OperatorConfig
+from .population import EvolverConfig, Populations, PopulationsMismatch
 
 
 class EvolverNode(Node):
@@ -79,13 +77,10 @@ class EvolverNode(Node):
         self.create_subscription(PrimitiveSequence, RL_SEQUENCES_TOPIC, lambda m: self.rl_sequences.append(m),
                                  LIVE_EXPERIENCE_QOS)
         self.stop = threading.Event()
-        self.populations: Populations | None = None
+        self.evolver: Evolver | None = None
         self.frames: SceneFrames | None = None
         self.task = value['task']
         self.obs_dim = 0
-        self.execution_count = 0
-        self.rl_steps = 0          # primitives of the RL sequences received
-        self.own_steps = 0         # primitives this node executed
 
     # -- setup ----------------------------------------------------------------------------------------
     def connect(self) -> None:
@@ -100,7 +95,10 @@ class EvolverNode(Node):
         populations = Populations(library, self.config)
         if self.state_path.is_file():
             self.reload(populations)
-        self.populations = populations
+        self.evolver = Evolver(populations, self.sim, self.frames, self.instantiate, self.publish, self.rng,
+                               steps_per_rl_step=float(self.value['steps_per_rl_step']),
+                               success_share=float(self.value['success_share']), placement=self.value['placement'],
+                               warn=lambda message: self.get_logger().warn(message, throttle_duration_sec=30.0))
         self.get_logger().info(
             f'evolving {info.task} sequences ({self.config.gene_frame}-frame genes'
             f'{f", anchors {[a.name for a in self.frames.anchors]}" if self.frames else ""}): |P_s| <= '
@@ -119,28 +117,9 @@ class EvolverNode(Node):
             self.state_path.replace(aside)
             self.get_logger().error(f'cannot reload {self.state_path} ({err!r}); moved it to {aside}, starting empty')
             return
-        self.execution_count = populations.executions    # ids continue after a restart
         s = populations.summary()
         self.get_logger().info(f'reloaded populations from {self.state_path}: |P_s| {s["success_size"]}, '
                                f'|P_d| {s["development_size"]}, {s["executions"]} executions')
-
-    def individual_from_msg(self, msg: PrimitiveSequence) -> Individual | None:
-        try:
-            record = msg_to_record(msg, self.obs_dim)
-        except ValueError as err:
-            self.get_logger().warn(f'ignored RL sequence: {err}')
-            return None
-        genes = [Gene(t, p) for t, p in record.primitives]
-        if not self.populations.library.valid(genes):
-            self.get_logger().warn(f'ignored RL sequence {msg.id!r}: not a valid sequence of this task\'s library')
-            return None
-        if self.frames is not None:
-            if record.states:
-                genes = self.frames.encode_sequence(genes, record.states)
-            else:
-                self.get_logger().warn(f'RL sequence {msg.id!r} carries no start states: kept as world-frame genes',
-                                       throttle_duration_sec=30.0)
-        return Individual(msg.id, genes, record.fitness, 'rl', record.seed, success_rate=float(record.success))
 
     # -- execution ------------------------------------------------------------------------------------
     def instantiate(self, state: np.ndarray, ptype: int) -> np.ndarray | None:
@@ -166,38 +145,26 @@ class EvolverNode(Node):
 
     def publish(self, e: Experience) -> None:
         self.experience_pub.publish(experience_to_msg(e, self.task, self.get_clock().now().to_msg()))
-        self.own_steps += 1
+
+    @property
+    def populations(self) -> Populations | None:
+        return self.evolver and self.evolver.populations
 
     def step(self) -> bool:
         """Take in RL sequences, evolve when due, execute one individual. False when there was nothing to do."""
-        pops = self.populations
         while self.rl_sequences:
             msg = self.rl_sequences.popleft()
-            self.rl_steps += len(msg.primitives)
-            ind = self.individual_from_msg(msg)
-            if ind is not None:
-                pops.offer_rl(ind)
-                if pops.generation_due():
-                    pops.evolve()
-        ratio = float(self.value['steps_per_rl_step'])
-        if ratio > 0 and self.own_steps >= ratio * self.rl_steps:
-            return False            # wait for the learner: keep the share of EA steps
-        use_success = pops.success and (not pops.development or self.rng.random() < self.value['success_share'])
-        ind = pops.sample_success() if use_success else pops.sample_development()
-        if ind is None:
-            return False
-        source = SUCCESS if use_success else DEVELOPMENT
-        self.execution_count += 1
-        seed = ind.seed if self.value['placement'] == 'own' else -1      # -1: the sim's next placement
-        record = execute(ind, self.sim, self.frames, self.instantiate, self.publish,
-                         execution_id(ind.id, self.execution_count), seed, source)   # one id per attempt
-        if record.failure:
-            raise ConnectionError(f'{ind.id}: {record.failure}')
-        if record.primitives and not self.stop.is_set():       # a whole execution: it counts
-            outcome = None if self.frames is None or record.final_state is None else \
-                self.frames.outcome(record.final_state)
-            pops.record(ind, source, record.fitness, record.success, outcome)
-        return True
+            try:
+                record = msg_to_record(msg, self.obs_dim)
+            except ValueError as err:
+                self.evolver.rl_steps += len(msg.primitives)     # its env steps were taken all the same
+                self.get_logger().warn(f'ignored RL sequence: {err}')
+                continue
+            try:
+                self.evolver.offer(record)
+            except ValueError as err:
+                self.get_logger().warn(f'ignored RL sequence: {err}')
+        return self.evolver.step(self.stop.is_set)
 
     def publish_summary(self) -> None:
         s = self.populations.summary()

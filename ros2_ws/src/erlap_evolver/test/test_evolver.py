@@ -1,0 +1,49 @@
+"""The evolver's loop (erlap_evolver.evolver) on the embedded MuJoCo core, without ROS."""
+
+import numpy as np
+import pytest
+from erlap_core.experience import roll_out
+from erlap_evolver.evolver import Evolver
+from erlap_evolver.frames import SceneFrames
+from erlap_evolver.operators import Library
+from erlap_evolver.population import EvolverConfig, Populations
+from erlap_sim.embedded import EmbeddedEnv, oracle_choice
+
+
+def make(env, emit, **options):
+    info = env.info
+    library = Library({t: (d, l) for t, d, l in zip(info.space.types, info.space.param_dims, info.execution_lengths)},
+                      info.max_execution_length)
+    pops = Populations(library, EvolverConfig(evolve_every=2, seed=3))
+    return Evolver(pops, env, SceneFrames(env.spec), None, emit, np.random.default_rng(0), **options)
+
+
+def test_rl_sequences_fill_p_s_and_the_ea_keeps_to_its_share_of_env_steps():
+    env, emitted = EmbeddedEnv('lift'), []
+    evolver = make(env, emitted.append)
+    assert evolver.step() is False                                   # nothing received yet
+    for seed in (1, 2):
+        evolver.offer(roll_out(env, oracle_choice(env), lambda e: None, f'rl-{seed}', seed))
+    pops = evolver.populations
+    assert len(pops.success) == 2 and pops.development                # T = 2: a generation of offspring
+    while evolver.step():
+        pass
+    # one EA env step per RL primitive received at most, and the last execution may finish past it
+    longest = max(len(i.genes) for i in [*pops.success, *pops.development])
+    assert evolver.rl_steps <= evolver.own_steps == len(emitted) < evolver.rl_steps + longest
+    assert {e.source for e in emitted} <= {'p_s', 'p_d'} and pops.executions >= 1
+
+
+def test_an_invalid_rl_sequence_is_refused_but_its_env_steps_count():
+    env = EmbeddedEnv('lift')
+    evolver = make(env, lambda e: None)
+    record = roll_out(env, oracle_choice(env), lambda e: None, 'rl-1', 1)
+    record.primitives = [(99, p) for _, p in record.primitives]        # a type the library does not have
+    with pytest.raises(ValueError, match='not a valid sequence'):
+        evolver.offer(record)
+    assert evolver.rl_steps == len(record.primitives) and not evolver.populations.success
+
+
+def test_an_unknown_placement_is_refused():
+    with pytest.raises(ValueError, match="placement must be one of"):
+        make(EmbeddedEnv('lift'), lambda e: None, placement='somewhere')

@@ -78,7 +78,7 @@ def test_the_grid_runs_only_cells_without_a_record(tmp_path, grid_root, capsys):
     fake_run(tmp_path / 'other')
     grid.write_record(tmp_path / 'results' / 'table1' / 'lift' / 'ERLAP-seed0.json',
                       grid.build_record(tmp_path / 'other', 'table1', spec, 'lift', 'ERLAP', 0))
-    assert grid.main(['table1', '--tasks', 'lift', '--variants', 'ERLAP', '--dry-run']) == 0
+    assert grid.main(['table1', '--tasks', 'lift', '--variants', 'ERLAP', '--seeds', '0,1,2', '--dry-run']) == 0
     out = capsys.readouterr().out
     assert '2 of 3 cells done; 1 to run' in out and 'lift ERLAP seed 2' in out
     assert grid.main(['table1', '--tasks', 'lift', '--variants', 'ERLAP', '--seeds', '0,1', '--dry-run']) == 0
@@ -91,6 +91,15 @@ def test_the_grid_runs_only_cells_without_a_record(tmp_path, grid_root, capsys):
     td3 = grid.train_command(tmp_path / 'r', spec, 'lift', 'TD3', 0, resume=True)
     assert td3[-6:] == ['--resume', '--no-evolver', '--library', 'atomic', '--algorithm', 'td3']
     assert int(td3[td3.index('--rl-steps') + 1]) == spec['tasks']['lift'][1]
+
+
+def test_a_task_can_ask_more_seeds_of_a_variant_than_the_table_gives_it():
+    spec = {'tasks': {'lift': ['LIF', 100], 'stack': ['STA', 100]}, 'variants': {'ERLAP': 3, 'SAC': 1},
+            'seeds_by_task': {'lift': {'ERLAP': 5}}}
+    assert grid.cells(spec) == [*[('lift', 'ERLAP', k) for k in range(5)], ('lift', 'SAC', 0),
+                                *[('stack', 'ERLAP', k) for k in range(3)], ('stack', 'SAC', 0)]
+    assert grid.cells(spec, tasks=['lift'], variants=['ERLAP'], seeds=[3, 4]) == [('lift', 'ERLAP', 3),
+                                                                                 ('lift', 'ERLAP', 4)]
 
 
 def test_a_cell_made_with_other_learner_params_is_superseded_and_runs_again(tmp_path, grid_root, monkeypatch, capsys):
@@ -136,7 +145,7 @@ def test_a_raised_budget_continues_finished_runs_from_their_checkpoints(tmp_path
                               record | {'budget_env_steps': budget // 2 if seed == 0 else budget})
     started = []
     monkeypatch.setattr(grid, 'run_grid', lambda table, spec, todo, jobs, domain: started.extend(todo))
-    assert grid.main(['table1', '--tasks', 'lift', '--variants', 'ERLAP']) == 0
+    assert grid.main(['table1', '--tasks', 'lift', '--variants', 'ERLAP', '--seeds', '0,1,2']) == 0
     out = capsys.readouterr().out
     assert f'seed 0: record of a {budget // 2:,}-step budget' in out and f'continued to {steps:,}' in out
     assert '1 of 3 cells done; 2 to run' in out and started == [('lift', 'ERLAP', 0), ('lift', 'ERLAP', 2)]

@@ -37,11 +37,16 @@ ROOT = Path(__file__).resolve().parents[2]
 CURVE_POINTS = 100         # a record's curves are downsampled to about this many points
 
 
+def seed_count(spec: dict, task: str, variant: str) -> int:
+    """How many seeds a variant runs on a task: the variant's, unless grid.yaml asks more of that task."""
+    return spec.get('seeds_by_task', {}).get(task, {}).get(variant, spec['variants'][variant])
+
+
 def cells(spec: dict, tasks=None, variants=None, seeds=None) -> list[tuple[str, str, int]]:
     """(task, variant, seed) of a table, tasks in the table's column order."""
     return [(task, variant, seed) for task in spec['tasks'] if not tasks or task in tasks
-            for variant, n in spec['variants'].items() if not variants or variant in variants
-            for seed in range(n) if seeds is None or seed in seeds]
+            for variant in spec['variants'] if not variants or variant in variants
+            for seed in range(seed_count(spec, task, variant)) if seeds is None or seed in seeds]
 
 
 def cell_name(variant: str, seed: int) -> str:

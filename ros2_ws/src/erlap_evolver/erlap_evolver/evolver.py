@@ -19,6 +19,12 @@ from .population import DEVELOPMENT, SUCCESS, Individual, Populations
 PLACEMENTS = ('fresh', 'own')
 
 
+def check_placement(placement: str) -> str:
+    if placement not in PLACEMENTS:
+        raise ValueError(f'placement must be one of {list(PLACEMENTS)}, not {placement!r}')
+    return placement
+
+
 class Evolver:
     """Turns RL episodes into P_s candidates and generations of offspring, and executes individuals.
 
@@ -30,8 +36,7 @@ class Evolver:
                  instantiate: Instantiate, emit: Callable[[Experience], None], rng: np.random.Generator, *,
                  steps_per_rl_step: float = 1.0, success_share: float = 0.5, placement: str = 'fresh',
                  warn: Callable[[str], None] = lambda _message: None):
-        if placement not in PLACEMENTS:
-            raise ValueError(f'placement must be one of {list(PLACEMENTS)}, not {placement!r}')
+        check_placement(placement)
         self.populations, self.env, self.frames, self.instantiate = populations, env, frames, instantiate
         self.emit, self.rng, self.warn = emit, rng, warn
         self.steps_per_rl_step, self.success_share, self.placement = steps_per_rl_step, success_share, placement

@@ -36,7 +36,7 @@ from erlap_msgs.msg import PopulationSummary, PrimitiveSequence, Transition
 from erlap_msgs.srv import InstantiatePrimitive
 from rclpy.node import Node
 
-from .evolver import PLACEMENTS, Evolver
+from .evolver import Evolver, check_placement
 from .frames import OBJECT_FRAME, SceneFrames
 from .operators import Library, OperatorConfig
 from .population import EvolverConfig, Populations, PopulationsMismatch
@@ -64,8 +64,7 @@ class EvolverNode(Node):
             self.declare_parameter(f.name, f.default)
         value = {name: p.value for name, p in self.get_parameters_by_prefix('').items()}
         self.value = value
-        if value['placement'] not in PLACEMENTS:
-            raise ValueError(f'placement must be one of {list(PLACEMENTS)}, not {value["placement"]!r}')
+        check_placement(value['placement'])
         self.config = EvolverConfig.from_dict(value)
         self.state_path = Path(value['state_path'])
         self.rng = np.random.default_rng(self.config.seed + 1)

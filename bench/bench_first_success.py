@@ -1,6 +1,6 @@
 """Before the first success under a sparse reward: how soon each kind of exploration finds one.
 
-  scripts/bench first_success [--tasks lift,put_into_drawer] [--seeds 4] [--env-steps 10000]
+  scripts/bench first_success [--tasks lift,put_into_drawer] [--seeds 4] [--first-seed 0] [--env-steps 10000]
                               [--variants random,fitness,novelty] [--out runs/bench-first-success]
 
 Under a sparse reward every reward is 0 until a first success, so the learner's critic has nothing to learn
@@ -123,6 +123,7 @@ def main() -> None:
     parser.add_argument('--tasks', default='lift,put_into_drawer')
     parser.add_argument('--variants', default='random,fitness,novelty')
     parser.add_argument('--seeds', type=int, default=4)
+    parser.add_argument('--first-seed', type=int, default=0, help='seeds first-seed, +1, ... (to add seeds to a run)')
     parser.add_argument('--env-steps', type=int, default=10_000, help='total env steps per run')
     parser.add_argument('--out', default='runs/bench-first-success')
     args = parser.parse_args()
@@ -136,7 +137,7 @@ def main() -> None:
     results = []
     for task in args.tasks.split(','):
         for variant in variants:
-            for seed in range(args.seeds):
+            for seed in range(args.first_seed, args.first_seed + args.seeds):
                 t0 = time.monotonic()
                 results.append(run(task, variant, seed, args.env_steps))
                 r = results[-1]
@@ -144,7 +145,8 @@ def main() -> None:
                       f'({r["first_source"] or "none"}), {len(r["successes"])} in {r["env_steps"]:,} '
                       f'[{time.monotonic() - t0:.0f} s]', flush=True)
                 (out / 'first_success.json').write_text(json.dumps(results, indent=1) + '\n')
-    print(f'\nsparse reward, {args.env_steps:,} total env steps per run, seeds 0-{args.seeds - 1}\n')
+    print(f'\nsparse reward, {args.env_steps:,} total env steps per run, seeds {args.first_seed}-'
+          f'{args.first_seed + args.seeds - 1}\n')
     print('| task | variant | runs with a success | first success, env steps (mean ± std of those) | per seed | '
           'successful episodes | source of the first |')
     print('|---' * 7 + '|')

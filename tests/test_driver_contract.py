@@ -202,8 +202,8 @@ def test_action_gives_feedback_per_control_step_and_honours_cancel(ros, driver):
     goal.primitive = Primitive(type=p.type, params=[0.0] * len(p.low))
     began = time.monotonic()
     _, response = ros.execute(driver['action'], goal, feedback=lambda f: feedback.append(f.feedback.low_level_steps))
-    # l control periods of motion take at least l periods of time (a lower bound: it holds on any CPU)
-    assert time.monotonic() - began >= 0.95 * p.execution_length * spec.control_period
+    if EXTERNAL is None:   # paced: l control periods of motion take at least l periods (so on any CPU)
+        assert time.monotonic() - began >= 0.95 * p.execution_length * spec.control_period
     assert response.result.result.error_code == PrimitiveResult.OK
     assert response.result.result.execution_length == p.execution_length
     # feedback is a topic (keep-last): a client may miss some, but what arrives counts up within l

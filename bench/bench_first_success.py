@@ -53,8 +53,7 @@ def random_choice(env: EmbeddedEnv, rng: np.random.Generator):
 
 def make_evolver(env: EmbeddedEnv, rank: str, seed: int, emit) -> Evolver:
     info = env.info
-    library = Library({t: (d, l) for t, d, l in zip(info.space.types, info.space.param_dims, info.execution_lengths)},
-                      info.max_execution_length)
+    library = Library.from_info(info)
     rng = np.random.default_rng(seed + 1)
 
     def instantiate(_state, ptype):

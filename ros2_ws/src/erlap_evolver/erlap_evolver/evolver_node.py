@@ -87,8 +87,7 @@ class EvolverNode(Node):
         if info is None:
             return
         self.task, self.obs_dim = info.task, info.obs_dim
-        library = Library({t: (d, l) for t, d, l in zip(info.space.types, info.space.param_dims,
-                                                         info.execution_lengths)}, info.max_execution_length)
+        library = Library.from_info(info)
         if self.config.gene_frame == OBJECT_FRAME:
             self.frames = SceneFrames(self.sim.spec, self.config.anchor_rule)
         populations = Populations(library, self.config)

@@ -60,6 +60,12 @@ class Library:
     types: dict[int, tuple[int, int]]
     max_execution_length: int
 
+    @classmethod
+    def from_info(cls, info) -> 'Library':
+        """The library an executor serves (an erlap_core EnvInfo: its types, parameter sizes, lengths, cap)."""
+        return cls({t: (d, l) for t, d, l in zip(info.space.types, info.space.param_dims, info.execution_lengths)},
+                   info.max_execution_length)
+
     def length(self, genes: list[Gene]) -> int:
         return sum(self.types[g.ptype][1] for g in genes)
 

@@ -12,8 +12,7 @@ from erlap_sim.embedded import EmbeddedEnv, oracle_choice
 
 def make(env, emit, **options):
     info = env.info
-    library = Library({t: (d, l) for t, d, l in zip(info.space.types, info.space.param_dims, info.execution_lengths)},
-                      info.max_execution_length)
+    library = Library.from_info(info)
     pops = Populations(library, EvolverConfig(evolve_every=2, seed=3))
     return Evolver(pops, env, SceneFrames(env.spec), None, emit, np.random.default_rng(0), **options)
 

@@ -18,8 +18,7 @@ FRESH = 1_000_000      # placements no source episode used
 
 def library(env: EmbeddedEnv) -> Library:
     info = env.info
-    return Library({t: (d, l) for t, d, l in zip(info.space.types, info.space.param_dims, info.execution_lengths)},
-                   info.max_execution_length)
+    return Library.from_info(info)
 
 
 def oracle_episode(env: EmbeddedEnv, seed: int):

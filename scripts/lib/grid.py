@@ -146,6 +146,10 @@ def record_path(table: str, task: str, variant: str, seed: int) -> Path:
     return ROOT / 'results' / table / task / f'{cell_name(variant, seed)}.json'
 
 
+def run_path(table: str, task: str, variant: str, seed: int) -> Path:
+    return ROOT / 'runs' / table / task / cell_name(variant, seed)
+
+
 def current(made_with: dict, spec: dict, task: str) -> bool:
     """A record or a run config that exists and was made with the learner params grid.yaml lays over its task."""
     return bool(made_with) and [Path(p).name for p in made_with.get('learner_params') or []] == settings(spec, task)
@@ -164,7 +168,7 @@ def learner_rl_steps(spec: dict, task: str, variant: str) -> int:
 def supersede_stale(table: str, spec: dict, cell: tuple[str, str, int], dry_run: bool) -> None:
     """Set aside the cell's record and run if they were made with other settings than grid.yaml's now."""
     task, variant, seed = cell
-    record, run = record_path(table, *cell), ROOT / 'runs' / table / task / cell_name(variant, seed)
+    record, run = record_path(table, *cell), run_path(table, *cell)
     for path, made_with, what in ((record, record, 'record'), (run, run / 'config.json', 'run')):
         if made_with.is_file() and not current(read_json(made_with), spec, task):
             print(f'  {task} {variant} seed {seed}: {what} made with other learner params, '
@@ -177,7 +181,7 @@ def fit_to_budget(table: str, spec: dict, cell: tuple[str, str, int], dry_run: b
     """After grid.yaml changed a task's budget: set aside the cell's record of the old budget; a finished run
     of a smaller one continues from its checkpoint to the new budget, one of a larger one starts anew."""
     task, variant, seed = cell
-    record, run = record_path(table, *cell), ROOT / 'runs' / table / task / cell_name(variant, seed)
+    record, run = record_path(table, *cell), run_path(table, *cell)
     budget, steps, will = spec['tasks'][task][1], learner_rl_steps(spec, task, variant), 'to be ' if dry_run else ''
     made = read_json(record)
     if made and made.get('budget_env_steps') != budget:
@@ -231,7 +235,7 @@ def stop_on_sigterm(signum, frame) -> None:
 def start_cell(table: str, spec: dict, cell: tuple[str, str, int], domain: int) -> subprocess.Popen:
     """Start (or resume) a cell's run on ``domain``, its output appended to the log beside its run directory."""
     task, variant, seed = cell
-    run = ROOT / 'runs' / table / task / cell_name(variant, seed)
+    run = run_path(table, *cell)
     resume = prepare(run, None)
     run.parent.mkdir(parents=True, exist_ok=True)
     log = run.parent / f'{cell_name(variant, seed)}.log'
@@ -245,7 +249,7 @@ def start_cell(table: str, spec: dict, cell: tuple[str, str, int], domain: int) 
 def end_cell(table: str, spec: dict, cell: tuple[str, str, int], returncode: int, minutes: float) -> None:
     """A cell's run has exited: the record of a finished run, and the rendered table; or say it failed."""
     task, variant, seed = cell
-    run = ROOT / 'runs' / table / task / cell_name(variant, seed)
+    run = run_path(table, *cell)
     if returncode == 0 and finished(run):
         write_record(record_path(table, *cell), build_record(run, table, spec, *cell))
         print(f'== {task} {variant} seed {seed}: done in {minutes:.0f} min, record written', flush=True)
@@ -273,7 +277,7 @@ def run_grid(table: str, spec: dict, todo: list[tuple[str, str, int]], jobs: int
             if running and time.monotonic() - reported >= report_every:
                 reported = time.monotonic()
                 for (task, variant, seed), _, t0 in running.values():
-                    run = ROOT / 'runs' / table / task / cell_name(variant, seed)
+                    run = run_path(table, task, variant, seed)
                     print(f'   {task} {variant} seed {seed}, {(reported - t0) / 60:.0f} min: '
                           f'{progress(run, spec["tasks"][task][1])}', flush=True)
     except KeyboardInterrupt:          # each run saves its state and ends
@@ -308,7 +312,7 @@ def main(argv=None) -> int:
     todo = [c for c in chosen if not done(read_json(record_path(args.table, *c)), spec, c[0])]
     # a run that finished but whose record is missing (the command was stopped in between) only needs one
     for task, variant, seed in list(todo):
-        run = ROOT / 'runs' / args.table / task / cell_name(variant, seed)
+        run = run_path(args.table, task, variant, seed)
         config = read_json(run / 'config.json')
         if finished(run) and current(config, spec, task) and config.get('rl_steps') == learner_rl_steps(
                 spec, task, variant):

@@ -11,14 +11,11 @@ table1:
     peg_insert: [PIN, 60000]
     cleanup: [CUP, 80000]
     stack: [STA, 60000]
-  learner_params:   # task: params files laid over the learner's defaults, for every variant of the task
-    # Where the dense reward pays 0.8 or more for holding the object short of the goal (the nut or the peg
-    # over its target, cube A lifted, the second cube carried), holding is worth more to a gamma = 0.9 critic
-    # than finishing unless a success is absorbing: nut_assembly at the defaults held the nut on 2 seeds of 2.
-    nut_assembly: [ros2_ws/src/erlap_learner/config/absorbing_success.yaml]
-    peg_insert: [ros2_ws/src/erlap_learner/config/absorbing_success.yaml]
-    cleanup: [ros2_ws/src/erlap_learner/config/absorbing_success.yaml]
-    stack: [ros2_ws/src/erlap_learner/config/absorbing_success.yaml]
+  # learner_params:  {task: [params files]} laid over the learner's defaults for every variant of a task.
+  # None is needed: where the dense reward pays 0.8 or more for holding the object short of the goal (the
+  # nut or the peg over its target, cube A lifted, the second cube carried), the task itself makes a
+  # success absorbing (Task.success_reward): at plain terminal successes nut_assembly held the nut on 2
+  # seeds of 2.
   variants:         # variant of scripts/compare: seeds
     ERLAP: 3
     MAPLE: 3
@@ -41,8 +38,6 @@ table2:
     pick_place: [PAP, 60000]
     stack: [STA, 100000]
     put_into_drawer: [PID, 100000]
-  learner_params:
-    stack: [ros2_ws/src/erlap_learner/config/absorbing_success.yaml]
   variants:
     ERLAP: 3
     MAPLE: 3

@@ -8,6 +8,7 @@ from pathlib import Path
 import grid
 import pytest
 import render_table
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -102,9 +103,18 @@ def test_a_task_can_ask_more_seeds_of_a_variant_than_the_table_gives_it():
                                                                                  ('lift', 'ERLAP', 4)]
 
 
+def lay_over(root: Path, task: str, params_file: str) -> dict:
+    """grid.yaml's table1 in ``root`` with ``params_file`` laid over ``task``'s learner; returns the table."""
+    path = root / 'results' / 'grid.yaml'
+    spec = yaml.safe_load(path.read_text())
+    spec['table1']['learner_params'] = {task: [params_file]}
+    path.write_text(yaml.safe_dump(spec, sort_keys=False))
+    return spec['table1']
+
+
 def test_a_cell_made_with_other_learner_params_is_superseded_and_runs_again(tmp_path, grid_root, monkeypatch, capsys):
-    spec = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')['table1']
-    assert grid.settings(spec, 'stack') == ['absorbing_success.yaml']
+    spec = lay_over(tmp_path, 'stack', 'ros2_ws/src/erlap_learner/config/more_updates.yaml')
+    assert grid.settings(spec, 'stack') == ['more_updates.yaml']
     # seed 0 has a record at the learner's defaults; seed 1 a finished run at them; seed 2 a current record
     fake_run(tmp_path / 'other')
     old = grid.build_record(tmp_path / 'other', 'table1', spec, 'stack', 'ERLAP', 0) | {'learner_params': []}
@@ -205,13 +215,25 @@ def test_a_sigterm_to_the_grid_stops_its_runs_as_ctrl_c_would(tmp_path, grid_roo
 
 
 def test_a_task_s_learner_params_reach_every_variant_of_it():
-    spec = render_table.load_grid()['table1']
+    spec = render_table.load_grid()['table1'] | {'learner_params': {'stack': ['config/more_updates.yaml']}}
     stack = grid.train_command(Path('/tmp/run'), spec, 'stack', 'MAPLE', 0, resume=False)
     lift = grid.train_command(Path('/tmp/run'), spec, 'lift', 'MAPLE', 0, resume=False)
-    overlay = str(ROOT / 'ros2_ws/src/erlap_learner/config/absorbing_success.yaml')
-    assert stack[stack.index('--learner-params') + 1] == overlay and '--no-evolver' in stack
-    assert '--learner-params' not in lift
-    assert (ROOT / 'ros2_ws/src/erlap_learner/config/absorbing_success.yaml').is_file()
+    assert stack[stack.index('--learner-params') + 1] == str(ROOT / 'config/more_updates.yaml')
+    assert '--no-evolver' in stack and '--learner-params' not in lift
+
+
+def test_records_made_with_the_file_that_became_the_task_s_default_stay_current(tmp_path):
+    spec = render_table.load_grid()['table1']
+    fake_run(tmp_path / 'run')
+    (tmp_path / 'run' / 'learner.json').write_text(json.dumps({'sac': {'success_reward': 0.13}}))
+    record = grid.build_record(tmp_path / 'run', 'table1', spec, 'stack', 'ERLAP', 0)
+    assert record['success_reward'] == 0.13 and record['learner_params'] == [] and grid.done(record, spec, 'stack')
+    legacy = record | {'success_reward': None, 'learner_params': ['ros2_ws/src/erlap_learner/config/'
+                                                                  'absorbing_success.yaml']}
+    assert grid.done(legacy, spec, 'stack') and render_table.success_reward_of(legacy) == 0.13
+    assert render_table.success_reward_of(legacy | {'learner_params': []}) == 0.0
+    other = legacy | {'learner_params': ['ros2_ws/src/erlap_learner/config/more_updates.yaml']}
+    assert not grid.done(other, spec, 'stack')
 
 
 def test_the_readme_s_results_table_is_what_the_records_render():

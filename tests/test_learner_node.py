@@ -139,6 +139,17 @@ def test_learner_runs_its_episodes_through_the_execute_primitive_action(launch, 
     assert counters['rl_steps'] >= 150 and counters['episodes'] > 0
 
 
+def test_the_learner_takes_its_value_of_a_success_from_the_task_spec(launch, tmp_path):
+    """stack's TaskSpec says a success is absorbing (0.13); an explicit sac.success_reward wins."""
+    start_sim(launch, '-p', 'task:=stack', cap=150)
+    for name, extra, expected in (('task', (), 0.13), ('set', ('-p', 'sac.success_reward:=0.0'), 0.0)):
+        run = tmp_path / name
+        learner = start_learner(launch, run, '-p', 'task:=stack', '-p', 'total_rl_steps:=1', *extra)
+        assert wait_exit(learner, 120) == 0, learner.log()[-3000:]
+        assert json.loads((run / 'learner.json').read_text())['sac']['success_reward'] == pytest.approx(expected)
+        assert f'absorbing success {expected:g}' in learner.log()
+
+
 def test_an_unknown_sim_interface_is_refused_with_a_clear_message(launch, tmp_path):
     learner = start_learner(launch, tmp_path / 'run', '-p', 'sim_interface:=carrier_pigeon')
     assert wait_exit(learner, 60) == 2

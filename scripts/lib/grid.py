@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 from compare import VARIANTS, finished, prepare
 from erlap_core.cpu import cpu_info
-from render_table import load_grid, render
+from render_table import learner_params_of, load_grid, render
 
 from results import read_episodes, read_json, time_to_success
 
@@ -107,6 +107,7 @@ def build_record(run: Path, table: str, spec: dict, task: str, variant: str, see
         'update_precision': summary.get('update_precision'),
         'train_options': VARIANTS[variant][0],
         'learner_params': spec.get('learner_params', {}).get(task, []),
+        'success_reward': read_json(run / 'learner.json').get('sac', {}).get('success_reward'),
     }
 
 
@@ -152,7 +153,7 @@ def run_path(table: str, task: str, variant: str, seed: int) -> Path:
 
 def current(made_with: dict, spec: dict, task: str) -> bool:
     """A record or a run config that exists and was made with the learner params grid.yaml lays over its task."""
-    return bool(made_with) and [Path(p).name for p in made_with.get('learner_params') or []] == settings(spec, task)
+    return bool(made_with) and learner_params_of(made_with) == settings(spec, task)
 
 
 def done(record: dict, spec: dict, task: str) -> bool:

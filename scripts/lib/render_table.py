@@ -16,8 +16,23 @@ from erlap_evolver.operators import KINDS as MUTATION_KINDS
 
 ROOT = Path(__file__).resolve().parents[2]
 GRID = ROOT / 'results' / 'grid.yaml'
+# absorbing_success.yaml set sac.success_reward 0.13 before that became the task's own default
+# (Task.success_reward) on the four tasks grid.yaml laid it over; records and runs made with it match the defaults.
+DEFAULTS_NOW = {'absorbing_success.yaml': 0.13}
 COLORS = {'ERLAP': 'tab:red', 'MAPLE': 'tab:blue', 'MAPLE+PER': 'tab:green', 'SAC': 'tab:gray', 'TD3': 'tab:brown',
           'TRAPs': 'tab:purple'}
+
+
+def learner_params_of(made_with: dict) -> list[str]:
+    """The names of the params files a record or a run config was made with, besides the defaults."""
+    return [Path(p).name for p in made_with.get('learner_params') or [] if Path(p).name not in DEFAULTS_NOW]
+
+
+def success_reward_of(record: dict) -> float:
+    """The learner's value of an absorbing success in a record's run (older records: from its params files)."""
+    if record.get('success_reward') is not None:
+        return record['success_reward']
+    return max([DEFAULTS_NOW.get(Path(p).name, 0.0) for p in record.get('learner_params') or []], default=0.0)
 
 
 def load_grid(path: Path = GRID) -> dict:
@@ -151,6 +166,16 @@ def figures(table: str, spec: dict, records: list[dict], out_dir: Path) -> list[
     return names
 
 
+def absorbing_line(spec: dict, records: list[dict]) -> list[str]:
+    """The tasks whose runs treated a success as absorbing (the task's default success_reward)."""
+    values = {r['task']: success_reward_of(r) for r in records}
+    tasks = [t for t in spec['tasks'] if values.get(t)]
+    if not tasks:
+        return []
+    return ['', 'A success is absorbing on ' + ', '.join(f'{t} ({values[t]:g})' for t in tasks) + ': the task\'s '
+            '`success_reward`, what staying at the goal is worth per primitive to the learner (docs/learner.md).']
+
+
 def overlays_line(spec: dict) -> list[str]:
     """The params files grid.yaml lays over the learner, each with the tasks it is laid over."""
     by_file: dict[str, list[str]] = {}
@@ -200,7 +225,7 @@ def cells_section(table: str, tasks: list[str], records: list[dict], root: Path)
         lines += ['', '## Superseded cells', '', 'Made with other learner params or another budget than the task '
                   'has now, so outside the tables above; kept as what those settings gave.', '',
                   head + ' learner params | budget |', '|---' * 11 + '|']
-        lines += [cell_line(r)[:-1] + f"| {', '.join(r.get('learner_params') or ['defaults'])} | "
+        lines += [cell_line(r)[:-1] + f"| {', '.join(learner_params_of(r) or ['defaults'])} | "
                   f"{r.get('budget_env_steps', 0):,} |" for r in superseded]
     return lines
 
@@ -219,7 +244,7 @@ def render(table: str, spec: dict, root: Path = ROOT, with_figures: bool = True)
              header[:-2] + ' | average |', rule + '---|',
              '| budget (total env steps) | ' + ' | '.join(f'{spec["tasks"][t][1]:,}' for t in tasks) + ' | |']
     lines += [success_row(v, spec, records) for v in spec['variants']]
-    lines += overlays_line(spec)
+    lines += overlays_line(spec) + absorbing_line(spec, records)
     lines += ['', "The paper's figures (robosuite / its own sim and budgets):", '', header[:-2] + ' | average |',
               rule + '---|']
     lines += [f'| {v} (paper) | ' + ' | '.join(f'{x:g}' for x in xs) + f' | {np.mean(xs):.2f} |'

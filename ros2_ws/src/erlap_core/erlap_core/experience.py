@@ -62,6 +62,7 @@ class EnvInfo:
     space: ActionSpace
     execution_lengths: tuple[int, ...]     # l per type, in space order
     max_execution_length: int
+    success_reward: float = 0.0            # the task's value of an absorbing success (TaskSpec.success_reward)
 
     def length(self, ptype: int) -> int:
         return self.execution_lengths[self.space.index(ptype)]

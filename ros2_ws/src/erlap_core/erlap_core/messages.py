@@ -18,7 +18,8 @@ def info_from_spec(spec, library: str) -> EnvInfo:
     types = tuple(int(p.type) for p in spec.primitives)
     return EnvInfo(spec.task, spec.reward_mode, library, int(spec.observation_dim),
                    ActionSpace(types, tuple(len(p.low) for p in spec.primitives)),
-                   tuple(int(p.execution_length) for p in spec.primitives), int(spec.max_execution_length))
+                   tuple(int(p.execution_length) for p in spec.primitives), int(spec.max_execution_length),
+                   round(float(spec.success_reward), 6))     # float32 on the wire: 0.13 arrives as 0.1299999952
 
 
 def experience_to_msg(e: Experience, task: str, stamp) -> Transition:

@@ -94,7 +94,9 @@ class Learner:
                  on_episode: Callable[[EpisodeRecord], None] | None = None, td3: TD3Config | None = None):
         self.info = info
         self.config = config = config or LearnerConfig()
-        self.sac_config, self.td3_config = sac or SACConfig(), td3 or TD3Config()
+        # success_reward left to the task takes the task spec's (SACConfig.for_task)
+        self.sac_config = (sac or SACConfig()).for_task(info.success_reward)
+        self.td3_config = td3 or TD3Config()
         self.rng = np.random.default_rng(config.seed)
         self.agent = make_agent(config.algorithm, info.obs_dim, info.space, self.sac_config, self.td3_config,
                                 config.seed)
@@ -214,7 +216,8 @@ class Learner:
                          'library': self.info.library, 'obs_dim': self.info.obs_dim,
                          'types': list(self.info.space.types), 'param_dims': list(self.info.space.param_dims),
                          'execution_lengths': list(self.info.execution_lengths),
-                         'max_execution_length': self.info.max_execution_length},
+                         'max_execution_length': self.info.max_execution_length,
+                         'success_reward': self.info.success_reward},
                 'config': asdict(self.config), 'sac_config': asdict(self.sac_config),
                 'td3_config': asdict(self.td3_config),
                 'agent': self.agent.state_dict(),
@@ -265,7 +268,7 @@ def agent_from_checkpoint(state: dict) -> tuple[Agent, EnvInfo]:
     meta = state['meta']
     info = EnvInfo(meta['task'], meta['reward_mode'], meta['library'], meta['obs_dim'],
                    ActionSpace(tuple(meta['types']), tuple(meta['param_dims'])),
-                   tuple(meta['execution_lengths']), meta['max_execution_length'])
+                   tuple(meta['execution_lengths']), meta['max_execution_length'], meta.get('success_reward', 0.0))
     agent = make_agent(state['config'].get('algorithm', 'sac'), info.obs_dim, info.space,
                        SACConfig.from_dict(state['sac_config']), TD3Config.from_dict(state.get('td3_config', {})))
     agent.load_state_dict(state['agent'])

@@ -149,7 +149,8 @@ class LearnerNode(Node):
         self.early.clear()
         self.get_logger().info(
             f'task {info.task} ({info.reward_mode}, {info.library}): obs {info.obs_dim}, types '
-            f'{list(info.space.types)}, L {info.max_execution_length}, replay {self.config.replay_mode}{resumed}')
+            f'{list(info.space.types)}, L {info.max_execution_length}, replay {self.config.replay_mode}, '
+            f'absorbing success {learner.sac_config.success_reward:g}{resumed}')
         self.record_settings()
 
     def record_settings(self) -> None:
@@ -159,7 +160,8 @@ class LearnerNode(Node):
                                f'{cpu.describe()}, {torch.get_num_threads()} torch threads')
         record = {'update_precision': agent.update_precision, 'precision_reason': agent.precision_reason,
                   'cpu': cpu.record(), 'torch': torch.__version__, 'torch_threads': torch.get_num_threads(),
-                  'learner': asdict(self.config), 'sac': asdict(self.sac_config), 'td3': asdict(self.td3_config)}
+                  'learner': asdict(self.config), 'sac': asdict(self.learner.sac_config),   # as resolved for the task
+                  'td3': asdict(self.td3_config)}
         path = self.run_dir / 'learner.json'
         tmp = path.with_name('.learner.json.tmp')
         tmp.write_text(json.dumps(record, indent=2) + '\n')

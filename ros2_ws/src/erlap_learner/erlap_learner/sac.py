@@ -69,12 +69,12 @@ class SACConfig:
     # per episode, small against the entropy terms at SAC's usual temperatures.
     reward_scale: float = 10.0
     # Per-step value of an absorbing success state, worth success_reward * gamma / (1 - gamma) after a
-    # terminal transition. 0 (default): terminal means terminal. The sims' dense success reward pays the
-    # rest of the horizon, but undiscounted: a state the policy can hold and bootstrap for ever (stack's
-    # lifted cube) can still be worth more than the goal to the critic. config/absorbing_success.yaml
-    # sets 0.13 (BENCHMARKS.md, "Stack at 40,000 env steps"); so does a driver whose episodes end on
-    # success without that credit.
-    success_reward: float = 0.0
+    # terminal transition; 0: terminal means terminal. The sims' dense success reward pays the rest of the
+    # horizon, but undiscounted: a state the policy can hold and bootstrap for ever (stack's lifted cube)
+    # can still be worth more than the goal to the critic. Negative (the default): the task's own value,
+    # TaskSpec.success_reward (0.13 on stack, nut_assembly, peg_insert and cleanup; BENCHMARKS.md,
+    # "Stack at 40,000 env steps"); see for_task. An agent built without a task takes 0.
+    success_reward: float = -1.0
     # Compute precision of the gradient update's matrix products: 'bfloat16' runs every layer of every
     # network on the CPU's AMX/AVX-512 bf16 units (torch.autocast, products accumulated in float32); weights,
     # Adam's state, the network outputs and the losses stay float32. Acting always computes in float32.
@@ -89,6 +89,10 @@ class SACConfig:
     def __post_init__(self):
         if self.update_precision not in PRECISIONS:     # refused when the node starts, not at its first update
             raise ValueError(f'unknown update_precision {self.update_precision!r}; use {", ".join(PRECISIONS)}')
+
+    def for_task(self, task_success_reward: float) -> 'SACConfig':
+        """This config with success_reward resolved: the task's value unless one was set (>= 0)."""
+        return replace(self, success_reward=task_success_reward) if self.success_reward < 0 else self
 
     @classmethod
     def from_dict(cls, values: dict) -> 'SACConfig':
@@ -136,7 +140,7 @@ def bootstrapped_target(batch: Batch, next_value: torch.Tensor, config: SACConfi
 
 class HierarchicalSAC:
     def __init__(self, obs_dim: int, space: ActionSpace, config: SACConfig | None = None, seed: int = 0):
-        self.config = config = config or SACConfig()
+        self.config = config = (config or SACConfig()).for_task(0.0)
         self.space, self.obs_dim = space, obs_dim
         torch.manual_seed(seed)
         # what the update computes in (config.update_precision may be 'auto'), and why

@@ -53,7 +53,7 @@ class TD3:
         if space.n_types != 1:
             raise ValueError(f'TD3 is flat: it needs a one-type library (library atomic), not '
                              f'{space.n_types} primitive types')
-        self.config, self.td3 = config or SACConfig(), td3 or TD3Config()
+        self.config, self.td3 = (config or SACConfig()).for_task(0.0), td3 or TD3Config()
         self.space, self.obs_dim, self.dim = space, obs_dim, space.max_dim
         torch.manual_seed(seed)
         self.update_precision, self.precision_reason = resolve_precision(self.config.update_precision)

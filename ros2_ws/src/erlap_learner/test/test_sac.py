@@ -345,3 +345,12 @@ def test_learner_feeds_the_normalizer_and_checkpoints_it(tmp_path):
     restored = Learner(learner.info, LearnerConfig(), SACConfig(hidden=(8,)))
     restored.load_state_dict(checkpoint.load(path))
     assert torch.equal(restored.agent.obs_normalizer.m2, learner.agent.obs_normalizer.m2)
+
+
+def test_a_success_reward_left_to_the_task_takes_the_task_spec_s():
+    info = EnvInfo('toy', 'dense', 'primitives', OBS_DIM, SPACE, (20, 1, 2), 150, success_reward=0.13)
+    assert SACConfig().success_reward < 0           # the default: the task's
+    assert Learner(info, LearnerConfig(buffer_size=8), SACConfig(hidden=(8,))).agent.config.success_reward == 0.13
+    chosen = Learner(info, LearnerConfig(buffer_size=8), SACConfig(hidden=(8,), success_reward=0.0))
+    assert chosen.agent.config.success_reward == 0.0 and chosen.sac_config.success_reward == 0.0
+    assert HierarchicalSAC(OBS_DIM, SPACE, SACConfig(hidden=(8,))).config.success_reward == 0.0   # no task

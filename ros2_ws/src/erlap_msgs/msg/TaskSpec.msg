@@ -9,3 +9,5 @@ erlap_msgs/SceneElement[] elements            # objects and goal places, located
 uint32 max_execution_length                   # cap L: an episode ends before sum(l) would exceed it
 float32 control_period                        # seconds of one low-level control step
 float32 max_reward                            # largest reward one primitive can return (1.0 for shaped tasks)
+float32 success_reward                        # per-primitive value of staying at the goal after a success, for a
+                                              # learner that treats success as absorbing; 0: plain terminal

@@ -74,6 +74,7 @@ class TaskSpec:
     control_period: float
     max_reward: float = 1.0
     elements: tuple[SceneElement, ...] = ()     # what primitives act on, located by observation fields
+    success_reward: float = 0.0                 # the task's value of an absorbing success (Task.success_reward)
 
 
 @dataclass
@@ -290,7 +291,8 @@ class PrimitiveEnv:
         bonus = LTL_PROGRESS_REWARD if self.progression is not None else 0.0
         return TaskSpec(self.config.task, self.config.reward_mode, dim, tuple(fields),
                         tuple(self.library.values()), self.config.max_execution_length, CONTROL_PERIOD,
-                        max_reward=1.0 + bonus, elements=self.task.elements)
+                        max_reward=1.0 + bonus, elements=self.task.elements,
+                        success_reward=self.task.success_reward)
 
 
 Action = tuple[int, np.ndarray]

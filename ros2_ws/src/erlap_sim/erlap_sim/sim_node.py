@@ -56,7 +56,7 @@ def spec_to_msg(env: PrimitiveEnv) -> TaskSpec:
     spec = env.spec
     msg = TaskSpec(task=spec.task, reward_mode=spec.reward_mode, observation_dim=spec.observation_dim,
                    max_execution_length=spec.max_execution_length, control_period=spec.control_period,
-                   max_reward=spec.max_reward)
+                   max_reward=spec.max_reward, success_reward=spec.success_reward)
     msg.observation_layout = [ObservationField(name=f.name, start=f.start, size=f.size, frame=f.frame, unit=f.unit)
                               for f in spec.observation_layout]
     msg.primitives = [PrimitiveSpec(type=p.type, name=p.name, param_names=list(p.param_names),

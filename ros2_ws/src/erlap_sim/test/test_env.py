@@ -226,3 +226,10 @@ def test_the_drawer_slides_and_its_opening_is_randomized():
     with pytest.raises(PrimitiveError) as err:
         PrimitiveEnv(task='put_into_drawer', reward_mode='dense')
     assert err.value.code == ErrorCode.BAD_REQUEST
+
+
+def test_tasks_that_pay_for_holding_short_of_the_goal_make_a_success_absorbing():
+    absorbing = {name for name, task in TASKS.items() if task.success_reward > 0}
+    assert {'stack', 'nut_assembly', 'peg_insert', 'cleanup'} <= absorbing and 'lift' not in absorbing
+    embedded = EmbeddedEnv('stack')
+    assert embedded.spec.success_reward == TASKS['stack'].success_reward == embedded.info.success_reward

@@ -34,6 +34,10 @@ BIN_WALL_TOP = TABLE_Z + 0.05
 TOUCH_DISTANCE = 0.0005
 
 QUARTER_TURN, NO_SYMMETRY, ROUND = math.pi / 2, 2 * math.pi, 0.0
+# What staying at the goal is worth per primitive to a learner that treats a success as absorbing: the
+# goal's dense reward (1 per control step) over a mean primitive of 20 control steps, as a share of the
+# cap L = 150. To a gamma = 0.9 critic that adds 0.13 * 0.9 / (1 - 0.9) = 1.2 to every success.
+ABSORBING_SUCCESS_REWARD = 0.13
 Action = tuple[int, np.ndarray]
 
 
@@ -85,6 +89,13 @@ class Task:
     sparse = True            # has a sparse variant
     dense = True             # has a dense variant
     extra_layout: tuple[tuple[str, int, str], ...] = ()   # (name, size, unit) of extra_observation
+    # Per-primitive value of the goal state after a success, for the learner (TaskSpec.success_reward).
+    # 0: a success is plain terminal. A task whose dense reward pays 0.8 or more for holding the object short
+    # of the goal sets ABSORBING_SUCCESS_REWARD. An episode ends on success and is paid the share of L still
+    # left, so finishing is worth most undiscounted; but a gamma = 0.9 critic bootstraps a state it can hold
+    # (stack's lifted cube: up to 0.75 * (20 / 150) / (1 - 0.9) = 1.0) past a finish that pays 0.7-0.9.
+    # At 0, nut_assembly held the nut on 2 seeds of 2, and stack held cube A.
+    success_reward = 0.0
     # TRAPs: the task's skill as a formula of linear temporal logic (erlap_sim/ltl.py) over the propositions
     # that ``propositions`` finds true; ``goal`` is the task's success. A task with one object to carry names
     # it here and gets grasped (in the gripper) and carried (held 3 cm above where it was placed), and its

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..primitives import Workspace
 from .base import (
+    ABSORBING_SUCCESS_REWARD,
     BIN_CENTER,
     BIN_INNER_HALF,
     BIN_WALL_TOP,
@@ -32,6 +33,7 @@ class Cleanup(Task):
     name, scene, objects = 'cleanup', 'cleanup.xml', ('cube_a', 'cube_b')
     elements = (movable('cube_a', QUARTER_TURN), movable('cube_b', QUARTER_TURN), place('bin', 'bin_pos'))
     workspace = Workspace(low=(-0.15, -0.25, 0.8), high=(0.15, 0.25, 1.05))
+    success_reward = ABSORBING_SUCCESS_REWARD    # its dense reward pays for holding short of the goal
     half = 0.02
     extra_layout = (('bin_pos', 3, 'm'),)
     formula = 'F(carried_a & F in_bin_a) & F(carried_b & F in_bin_b) & F goal'

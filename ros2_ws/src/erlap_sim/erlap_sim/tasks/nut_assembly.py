@@ -7,7 +7,21 @@ import math
 import numpy as np
 
 from ..primitives import Workspace
-from .base import GRASP, NO_SYMMETRY, REACH, RELEASE, TABLE_Z, Task, field, movable, place, pose, quat_yaw, tanh_reach
+from .base import (
+    ABSORBING_SUCCESS_REWARD,
+    GRASP,
+    NO_SYMMETRY,
+    REACH,
+    RELEASE,
+    TABLE_Z,
+    Task,
+    field,
+    movable,
+    place,
+    pose,
+    quat_yaw,
+    tanh_reach,
+)
 
 
 class NutAssembly(Task):
@@ -17,6 +31,7 @@ class NutAssembly(Task):
     elements = (movable('nut', NO_SYMMETRY), place('peg', 'peg_pos'))
     carried_object = 'nut'
     workspace = Workspace(low=(-0.2, -0.2, 0.8), high=(0.2, 0.2, 1.05))
+    success_reward = ABSORBING_SUCCESS_REWARD    # its dense reward pays for holding short of the goal
     peg = np.array([0.0, 0.12])
     peg_top = TABLE_Z + 0.1
     handle_offset = 0.066       # handle centre from the ring centre, along the nut's x axis

@@ -5,7 +5,20 @@ from __future__ import annotations
 import numpy as np
 
 from ..primitives import Workspace
-from .base import GRASP, REACH, RELEASE, ROUND, TABLE_Z, Task, field, movable, place, pose, tanh_reach
+from .base import (
+    ABSORBING_SUCCESS_REWARD,
+    GRASP,
+    REACH,
+    RELEASE,
+    ROUND,
+    TABLE_Z,
+    Task,
+    field,
+    movable,
+    place,
+    pose,
+    tanh_reach,
+)
 
 
 class PegInsert(Task):
@@ -14,6 +27,7 @@ class PegInsert(Task):
     elements = (movable('peg', ROUND), place('hole', 'hole_pos'))
     carried_object = 'peg'
     workspace = Workspace(low=(-0.15, -0.2, 0.8), high=(0.15, 0.2, 1.05))
+    success_reward = ABSORBING_SUCCESS_REWARD    # its dense reward pays for holding short of the goal
     hole = np.array([0.0, 0.12])
     hole_half = 0.02
     block_top = TABLE_Z + 0.05

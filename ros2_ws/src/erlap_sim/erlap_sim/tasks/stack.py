@@ -7,7 +7,20 @@ import math
 import numpy as np
 
 from ..primitives import Workspace
-from .base import GRASP, QUARTER_TURN, REACH, RELEASE, TABLE_Z, Task, box_yaw, field, movable, pose, tanh_reach
+from .base import (
+    ABSORBING_SUCCESS_REWARD,
+    GRASP,
+    QUARTER_TURN,
+    REACH,
+    RELEASE,
+    TABLE_Z,
+    Task,
+    box_yaw,
+    field,
+    movable,
+    pose,
+    tanh_reach,
+)
 
 
 class Stack(Task):
@@ -16,6 +29,7 @@ class Stack(Task):
     elements = (movable('cube_a', QUARTER_TURN), movable('cube_b', QUARTER_TURN))
     carried_object = 'cube_a'
     workspace = Workspace(low=(-0.15, -0.15, 0.8), high=(0.15, 0.15, 1.05))
+    success_reward = ABSORBING_SUCCESS_REWARD    # its dense reward pays for holding short of the goal
 
     def __init__(self, model):
         super().__init__(model)

@@ -191,6 +191,23 @@ def test_a_running_cell_s_progress_is_its_counted_env_steps_and_recent_training_
         tmp_path / 'run', 20_000, window=300)
 
 
+def test_the_grid_says_where_each_running_cell_stands(tmp_path, grid_root, monkeypatch, capsys):
+    """Every report_every s a line per running cell, from the episodes its run has logged so far."""
+    import sys
+    stand_in = ('import pathlib, sys, time\n'
+                'run = pathlib.Path(sys.argv[1]); run.mkdir(parents=True)\n'
+                "(run / 'episodes.csv').write_text('episode,rl_steps,evolver_steps,success\\n1,40,35,1\\n')\n"
+                'time.sleep(4); sys.exit(1)\n')
+    monkeypatch.setattr(grid, 'train_command', lambda run, *a, **k: [sys.executable, '-c', stand_in, str(run)])
+    spec = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')['table1']
+    grid.run_grid('table1', spec, [('lift', 'ERLAP', 0)], jobs=1, base_domain=90, report_every=1.0)
+    out, err = capsys.readouterr()
+    budget = spec['tasks']['lift'][1]
+    assert f'lift ERLAP seed 0, 0 min: 75 of {budget:,} env steps' in out and 'training success 100%' in out
+    assert 'lift ERLAP seed 0: failed (exit 1)' in err
+    assert not list((tmp_path / 'results').glob('table1/*/*.json'))      # a failed run leaves no record
+
+
 def test_a_sigterm_to_the_grid_stops_its_runs_as_ctrl_c_would(tmp_path, grid_root, monkeypatch):
     """The runs get SIGINT (they save their state and end) and the grid returns 130, like a Ctrl-C."""
     import signal

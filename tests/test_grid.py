@@ -208,6 +208,18 @@ def test_the_grid_says_where_each_running_cell_stands(tmp_path, grid_root, monke
     assert not list((tmp_path / 'results').glob('table1/*/*.json'))      # a failed run leaves no record
 
 
+def test_resumed_cells_run_first_then_the_largest_budgets(tmp_path, grid_root, capsys):
+    spec = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')['table1']
+    (grid.run_path('table1', 'lift', 'ERLAP', 1) / 'checkpoints').mkdir(parents=True)
+    (grid.run_path('table1', 'lift', 'ERLAP', 1) / 'checkpoints' / 'learner.pt').write_bytes(b'')
+    assert grid.main(['table1', '--tasks', 'lift,nut_assembly,stack', '--variants', 'ERLAP', '--seeds', '0,1',
+                      '--dry-run']) == 0
+    listed = [line.split(':')[0].strip() for line in capsys.readouterr().out.splitlines()[1:] if 'seed' in line]
+    assert listed == ['lift ERLAP seed 1', 'nut_assembly ERLAP seed 0', 'nut_assembly ERLAP seed 1',
+                      'stack ERLAP seed 0', 'stack ERLAP seed 1', 'lift ERLAP seed 0']
+    assert spec['tasks']['nut_assembly'][1] > spec['tasks']['stack'][1] > spec['tasks']['lift'][1]
+
+
 def test_a_sigterm_to_the_grid_stops_its_runs_as_ctrl_c_would(tmp_path, grid_root, monkeypatch):
     """The runs get SIGINT (they save their state and end) and the grid returns 130, like a Ctrl-C."""
     import signal

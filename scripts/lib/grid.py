@@ -7,8 +7,9 @@ The grid (tasks with their budgets, variants with their seeds, the paper's figur
 Every (task, variant, seed) cell is a ``scripts/train`` run in runs/<table>/<task>/<variant>-seed<k>; one
 that finished leaves results/<table>/<task>/<variant>-seed<k>.json (evaluation, curves, env steps counted by
 source, steps to 90 %, wall time, commit, CPU) and no bag or checkpoint; every 5 minutes the command says
-where each running cell stands. A cell with a record is done; one stopped part way resumes from its
-checkpoint; the command can be stopped at any moment (Ctrl-C or SIGTERM) and run again. A record or a run
+where each running cell stands. Cells that resume go first, then the largest budgets. A cell with a
+record is done; one stopped part way resumes from its checkpoint; the command can be stopped at any
+moment (Ctrl-C or SIGTERM) and run again. A record or a run
 made with other learner params than grid.yaml now lays over its task is superseded: it moves to a
 superseded/ folder beside it (the rendered table lists it apart) and the cell runs again. So is a record of
 another budget; a finished run of a smaller budget then continues from its checkpoint.
@@ -224,6 +225,13 @@ def progress(run: Path, budget: int, window: int = 100) -> str:
             f'{sum(recent) / len(recent):.0%} over the last {len(recent)} episodes')
 
 
+def run_order(table: str, spec: dict, cell: tuple[str, str, int]) -> tuple[bool, int]:
+    """Cells that resume first (their work is half done), then the largest budgets: run two at a time,
+    the long cells start early and the short ones fill in, so the last slot frees sooner."""
+    resumes = (run_path(table, *cell) / 'checkpoints' / 'learner.pt').is_file()
+    return not resumes, -spec['tasks'][cell[0]][1]
+
+
 terminated = False
 
 
@@ -320,6 +328,7 @@ def main(argv=None) -> int:
             write_record(record_path(args.table, task, variant, seed),
                          build_record(run, args.table, spec, task, variant, seed))
             todo.remove((task, variant, seed))
+    todo.sort(key=lambda c: run_order(args.table, spec, c))
     print(f'{args.table}: {len(chosen) - len(todo)} of {len(chosen)} cells done; {len(todo)} to run '
           f'({cpu_info().describe()})', flush=True)
     for task, variant, seed in todo:

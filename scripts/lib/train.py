@@ -164,6 +164,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument('--library', default='primitives', help='primitives | atomic (flat SAC)')
     parser.add_argument('--algorithm', help="the learner's agent: sac (default) or td3 (with --library atomic); "
                                             'checked by the learner, which loads torch')
+    parser.add_argument('--hold-temperatures', action='store_true',
+                        help="SAC's temperatures stay at their initial value until D has a successful transition")
     parser.add_argument('--sims', type=int, choices=(1, 2), default=2,
                         help='sim nodes: 2 = one for the learner, one for the evolver (default)')
     parser.add_argument('--max-restarts', type=int, default=3, help='restarts per node before the run stops')
@@ -186,6 +188,8 @@ def run_graph(args, run: Path) -> list[graph.NodeSpec]:
     for node in nodes:
         if node.package == 'erlap_learner' and args.algorithm:
             node.params['algorithm'] = args.algorithm
+        if node.package == 'erlap_learner' and args.hold_temperatures:
+            node.params['hold_temperatures_until_success'] = True
         if node.package == 'erlap_evolver':
             node.params.update({name: value for name, value in (('gene_frame', args.gene_frame), ('rank', args.rank))
                                 if value is not None})

@@ -64,6 +64,11 @@ class LearnerConfig:
     buffer_size: int = 300_000
     replay_mode: str = 'uniform'      # uniform | per (MAPLE+PER: half successful, half failed experience)
     recent_window: int = 50           # episodes in the recent success rate and return
+    # Hold SAC's two temperatures at sac.initial_alpha until D holds a successful transition. Under a sparse
+    # reward every target before that is the entropy bonus alone; tuned to their target entropies, the
+    # temperatures fell from 0.2 to 0.01 over the first 10,000 updates of a sparse lift run, before any
+    # success, narrowing exploration while nothing had been found.
+    hold_temperatures_until_success: bool = False
 
     def __post_init__(self):
         if self.replay_mode not in SAMPLING_MODES:
@@ -109,6 +114,7 @@ class Learner:
         self.lock = threading.RLock()     # agent and buffer are shared with the node's callbacks
         self.update_budget = 0.0
         self.last_update = None
+        self.success_in_buffer = False    # a successful transition has entered D (kept once true)
         self.started_at = time.time()     # wall clock of the run's start (kept across resumes)
 
     # -- acting -------------------------------------------------------------------------------------
@@ -183,10 +189,19 @@ class Learner:
         if self.update_budget < 1.0 or len(self.buffer) < self.config.learning_starts:
             return False
         with self.lock:
-            self.last_update = self.agent.update(self.buffer.sample(self.sac_config.batch_size))
+            self.last_update = self.agent.update(self.buffer.sample(self.sac_config.batch_size),
+                                                 tune_temperatures=self.temperatures_tuned())
             self.update_budget -= 1.0
         self.counters.updates += 1
         return True
+
+    def temperatures_tuned(self) -> bool:
+        """False while hold_temperatures_until_success holds them: until D has a successful transition."""
+        if not self.config.hold_temperatures_until_success:
+            return True
+        if not self.success_in_buffer:
+            self.success_in_buffer = bool(self.buffer.success[:len(self.buffer)].any())
+        return self.success_in_buffer
 
     def train_due(self) -> None:
         while self.train_step_if_due():

@@ -242,8 +242,9 @@ class HierarchicalSAC:
     def precision(self) -> torch.autocast:
         return torch.autocast('cpu', dtype=torch.bfloat16, enabled=self.update_precision == 'bfloat16')
 
-    def update(self, batch: Batch) -> UpdateInfo:
-        """One gradient step of Algorithm 1 line 17 on every network, then the target critics' Polyak step."""
+    def update(self, batch: Batch, tune_temperatures: bool = True) -> UpdateInfo:
+        """One gradient step of Algorithm 1 line 17 on every network, then the target critics' Polyak step;
+        with ``tune_temperatures`` False both temperatures stay where they are."""
         # the loss methods below take network inputs: observations already standardized
         batch = replace(batch, obs=self.network_input(batch.obs), next_obs=self.network_input(batch.next_obs))
         with self.precision():
@@ -258,7 +259,8 @@ class HierarchicalSAC:
         # disjoint parameters: one backward pass fills the actors' and the temperatures' gradients
         (loss['task'] + loss['param'] + loss['alpha_type'] + loss['alpha_param']).backward()
         self.actor_optimizer.step()
-        self.alpha_optimizer.step()
+        if tune_temperatures:
+            self.alpha_optimizer.step()
         with torch.no_grad():
             torch._foreach_lerp_(list(self.critic_target.parameters()), list(self.critic.parameters()),
                                  self.config.tau)

@@ -124,8 +124,9 @@ class TD3:
     def precision(self) -> torch.autocast:
         return torch.autocast('cpu', dtype=torch.bfloat16, enabled=self.update_precision == 'bfloat16')
 
-    def update(self, batch: Batch) -> UpdateInfo:
-        """One critic step; every policy_delay-th update also an actor step and the targets' Polyak step."""
+    def update(self, batch: Batch, tune_temperatures: bool = True) -> UpdateInfo:
+        """One critic step; every policy_delay-th update also an actor step and the targets' Polyak step.
+        (TD3 has no temperatures: ``tune_temperatures`` is SAC's.)"""
         batch = replace(batch, obs=self.network_input(batch.obs), next_obs=self.network_input(batch.next_obs))
         with self.precision():
             critic_loss, q = self.critic_loss(batch)

@@ -354,3 +354,31 @@ def test_a_success_reward_left_to_the_task_takes_the_task_spec_s():
     chosen = Learner(info, LearnerConfig(buffer_size=8), SACConfig(hidden=(8,), success_reward=0.0))
     assert chosen.agent.config.success_reward == 0.0 and chosen.sac_config.success_reward == 0.0
     assert HierarchicalSAC(OBS_DIM, SPACE, SACConfig(hidden=(8,))).config.success_reward == 0.0   # no task
+
+
+def test_temperatures_can_be_held_until_a_success_enters_d():
+    info = EnvInfo('toy', 'sparse', 'primitives', OBS_DIM, SPACE, (20, 1, 2), 150)
+    rng = np.random.default_rng(0)
+
+    def transition(k, success=False):
+        return Experience(f'e{k // 4}', k % 4, rng.normal(size=OBS_DIM), SPACE.types[k % 3],
+                          rng.uniform(-1, 1, SPACE.param_dims[k % 3]), float(success), rng.normal(size=OBS_DIM),
+                          success, success or k % 4 == 3, success, 1)
+
+    def trained(hold, successes_from=None):
+        learner = Learner(info, LearnerConfig(buffer_size=64, learning_starts=8,
+                                              hold_temperatures_until_success=hold),
+                          SACConfig(hidden=(8,), batch_size=8))
+        for k in range(40):
+            learner.store(transition(k, success=successes_from is not None and k >= successes_from))
+            learner.update_budget += 1
+            learner.train_step_if_due()
+        return learner.agent
+
+    initial = SACConfig().initial_alpha
+    held = trained(hold=True)
+    assert held.alpha_type == pytest.approx(initial) and held.alpha_param == pytest.approx(initial)
+    tuned = trained(hold=False)
+    assert tuned.alpha_type != pytest.approx(initial) and tuned.alpha_param != pytest.approx(initial)
+    released = trained(hold=True, successes_from=20)      # tuned from the first success on
+    assert released.alpha_type != pytest.approx(initial) and released.updates == tuned.updates

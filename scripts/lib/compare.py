@@ -63,7 +63,8 @@ def main(argv=None) -> int:
     parser.add_argument('--reward-mode', default='dense')
     parser.add_argument('--env-steps', type=int, default=40000,
                         help='total env steps per run, of the learner and the evolver (default 40000)')
-    parser.add_argument('--seeds', type=int, default=3)
+    parser.add_argument('--seeds', type=int, default=3, help='seeds per variant: --first-seed, +1, ...')
+    parser.add_argument('--first-seed', type=int, default=0)
     parser.add_argument('--variants', default=','.join(VARIANTS))
     parser.add_argument('--max-length', type=int, default=MAX_EXECUTION_LENGTH, help='cap L on the execution length')
     parser.add_argument('--eval-episodes', type=int, default=100)
@@ -88,7 +89,7 @@ def main(argv=None) -> int:
                      f'{base_domain + args.jobs - 1}; ROS 2 allows 0-{MAX_DOMAIN}')
     out = Path(args.out or ROOT / 'runs' / f'compare-{args.task}-{args.reward_mode}')
     out.mkdir(parents=True, exist_ok=True)
-    runs = [(name, seed) for seed in range(args.seeds) for name in names]
+    runs = [(name, seed) for seed in range(args.first_seed, args.first_seed + args.seeds) for name in names]
     if not args.report_only:
         todo = [(name, seed) for name, seed in runs if not finished(out / f'{name}-seed{seed}')]
         try:

@@ -212,3 +212,5 @@ def test_every_variant_of_compare_parses_and_has_a_colour_of_its_own():
     from train import run_graph
     hold = run_graph(parse_args(['--task', 'reach', *VARIANTS['ERLAP-hold'][0]]), ROOT / 'runs' / 'unused')
     assert [n.params.get('hold_temperatures_until_success') for n in hold if n.package == 'erlap_learner'] == [True]
+    explore = run_graph(parse_args(['--task', 'reach', *VARIANTS['ERLAP-explore'][0]]), ROOT / 'runs' / 'unused')
+    assert [n.params.get('warmup_until_success') for n in explore if n.package == 'erlap_learner'] == [True]

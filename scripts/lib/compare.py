@@ -39,6 +39,7 @@ VARIANTS = {  # name -> (scripts/train options, share of the total steps the lea
     'ERLAP-success': (['--rank', 'success_first'], 0.5),
     'ERLAP-novelty': (['--rank', 'novelty'], 0.5),
     'ERLAP-hold': (['--hold-temperatures'], 0.5),
+    'ERLAP-explore': (['--explore-until-success'], 0.5),
     'MAPLE': (['--no-evolver'], 1.0),
     'MAPLE+PER': (['--no-evolver', '--replay-mode', 'per'], 1.0),
     'SAC': (['--no-evolver', '--library', 'atomic'], 1.0),
@@ -46,8 +47,8 @@ VARIANTS = {  # name -> (scripts/train options, share of the total steps the lea
     'TRAPs': (['--no-evolver', '--ltl'], 1.0),
 }
 MAX_DOMAIN = 101       # the highest ROS_DOMAIN_ID ROS 2 recommends on Linux
-COLORS = dict(zip(VARIANTS, ('tab:red', 'tab:pink', 'tab:orange', 'tab:olive', 'tab:cyan', 'tab:blue', 'tab:green',
-                             'tab:gray', 'tab:brown', 'tab:purple')))  # one each
+COLORS = dict(zip(VARIANTS, ('tab:red', 'tab:pink', 'tab:orange', 'tab:olive', 'tab:cyan', 'black', 'tab:blue',
+                             'tab:green', 'tab:gray', 'tab:brown', 'tab:purple')))  # one each
 
 
 def read_csv(path: Path) -> list[dict]:

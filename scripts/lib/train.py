@@ -166,6 +166,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                                             'checked by the learner, which loads torch')
     parser.add_argument('--hold-temperatures', action='store_true',
                         help="SAC's temperatures stay at their initial value until D has a successful transition")
+    parser.add_argument('--explore-until-success', action='store_true',
+                        help='uniformly random RL primitives, as in the warm-up, until D has a successful transition')
     parser.add_argument('--sims', type=int, choices=(1, 2), default=2,
                         help='sim nodes: 2 = one for the learner, one for the evolver (default)')
     parser.add_argument('--max-restarts', type=int, default=3, help='restarts per node before the run stops')
@@ -186,10 +188,10 @@ def run_graph(args, run: Path) -> list[graph.NodeSpec]:
                            learner_params=[Path(p).resolve() for p in args.learner_params],
                            evolver_params=[Path(p).resolve() for p in evolver_files])
     for node in nodes:
-        if node.package == 'erlap_learner' and args.algorithm:
-            node.params['algorithm'] = args.algorithm
-        if node.package == 'erlap_learner' and args.hold_temperatures:
-            node.params['hold_temperatures_until_success'] = True
+        if node.package == 'erlap_learner':
+            node.params.update({name: value for name, value in (
+                ('algorithm', args.algorithm), ('hold_temperatures_until_success', args.hold_temperatures),
+                ('warmup_until_success', args.explore_until_success)) if value})
         if node.package == 'erlap_evolver':
             node.params.update({name: value for name, value in (('gene_frame', args.gene_frame), ('rank', args.rank))
                                 if value is not None})

@@ -27,6 +27,7 @@
     replay_mode: uniform       # uniform | per (MAPLE+PER: half successful, half failed)
     recent_window: 50          # episodes in the progress line's success rate and return
     hold_temperatures_until_success: false  # SAC's temperatures stay at sac.initial_alpha until D has a success
+    warmup_until_success: false  # uniformly random primitives, as in the warm-up, until D has a success
     sac:
       hidden: [256, 256]
       batch_size: 256

@@ -69,6 +69,11 @@ class LearnerConfig:
     # temperatures fell from 0.2 to 0.01 over the first 10,000 updates of a sparse lift run, before any
     # success, narrowing exploration while nothing had been found.
     hold_temperatures_until_success: bool = False
+    # Act uniformly at random, as in the warm-up, until D holds a successful transition (the updates run
+    # all the same). Before a first success a sparse reward has taught the policy nothing, and the random
+    # warm-up found sparse lift's first success at 689 env steps on one seed, where the learner's policy
+    # needed 10,079 on another and found none in 20,000 on a third.
+    warmup_until_success: bool = False
 
     def __post_init__(self):
         if self.replay_mode not in SAMPLING_MODES:
@@ -120,7 +125,8 @@ class Learner:
     # -- acting -------------------------------------------------------------------------------------
     def choose(self, obs: np.ndarray) -> tuple[int, np.ndarray]:
         """Uniform random primitives during warm-up, then Algorithm 1 lines 6-7."""
-        if self.counters.rl_steps < self.config.warmup_steps:
+        if self.counters.rl_steps < self.config.warmup_steps or (self.config.warmup_until_success
+                                                                   and not self.success_seen()):
             index = int(self.rng.integers(self.info.space.n_types))
             params = self.rng.uniform(-1, 1, self.info.space.param_dims[index]).astype(np.float32)
             return self.info.space.types[index], params
@@ -195,13 +201,16 @@ class Learner:
         self.counters.updates += 1
         return True
 
+    def success_seen(self) -> bool:
+        """Whether a successful transition has entered D (it stays True once it is)."""
+        if not self.success_in_buffer:
+            with self.lock:
+                self.success_in_buffer = bool(self.buffer.success[:len(self.buffer)].any())
+        return self.success_in_buffer
+
     def temperatures_tuned(self) -> bool:
         """False while hold_temperatures_until_success holds them: until D has a successful transition."""
-        if not self.config.hold_temperatures_until_success:
-            return True
-        if not self.success_in_buffer:
-            self.success_in_buffer = bool(self.buffer.success[:len(self.buffer)].any())
-        return self.success_in_buffer
+        return not self.config.hold_temperatures_until_success or self.success_seen()
 
     def train_due(self) -> None:
         while self.train_step_if_due():

@@ -382,3 +382,21 @@ def test_temperatures_can_be_held_until_a_success_enters_d():
     assert tuned.alpha_type != pytest.approx(initial) and tuned.alpha_param != pytest.approx(initial)
     released = trained(hold=True, successes_from=20)      # tuned from the first success on
     assert released.alpha_type != pytest.approx(initial) and released.updates == tuned.updates
+
+
+def test_the_warm_up_can_last_until_a_success_enters_d():
+    info = EnvInfo('toy', 'sparse', 'primitives', OBS_DIM, SPACE, (20, 1, 2), 150)
+    learner = Learner(info, LearnerConfig(seed=3, buffer_size=64, warmup_steps=0, warmup_until_success=True),
+                      SACConfig(hidden=(8,)))
+    obs = np.random.default_rng(0).normal(size=OBS_DIM).astype(np.float32)
+
+    def draws_from_the_warm_up_rng() -> bool:      # the warm-up's uniform primitives come from learner.rng
+        before = learner.rng.bit_generator.state
+        learner.choose(obs)
+        return learner.rng.bit_generator.state != before
+
+    assert draws_from_the_warm_up_rng() and not learner.success_seen()
+    learner.store(Experience('e0', 0, obs, SPACE.types[0], np.zeros(2), 0.0, obs, False, False, False, 20))
+    assert draws_from_the_warm_up_rng()             # a transition that failed changes nothing
+    learner.store(Experience('e0', 1, obs, SPACE.types[0], np.zeros(2), 1.0, obs, True, True, True, 20))
+    assert learner.success_seen() and not draws_from_the_warm_up_rng()    # the policy acts from now on

@@ -67,12 +67,14 @@ class LearnerConfig:
     # Hold SAC's two temperatures at sac.initial_alpha until D holds a successful transition. Under a sparse
     # reward every target before that is the entropy bonus alone; tuned to their target entropies, the
     # temperatures fell from 0.2 to 0.01 over the first 10,000 updates of a sparse lift run, before any
-    # success, narrowing exploration while nothing had been found.
+    # success, narrowing exploration while nothing had been found. Off: held, sparse lift's first success
+    # came later, not sooner (BENCHMARKS.md, "temperatures held, or random primitives").
     hold_temperatures_until_success: bool = False
     # Act uniformly at random, as in the warm-up, until D holds a successful transition (the updates run
     # all the same). Before a first success a sparse reward has taught the policy nothing, and the random
     # warm-up found sparse lift's first success at 689 env steps on one seed, where the learner's policy
-    # needed 10,079 on another and found none in 20,000 on a third.
+    # needed 10,079 on another and found none in 20,000 on a third. Off: on that third seed 800 random
+    # episodes found no success either (BENCHMARKS.md, same section).
     warmup_until_success: bool = False
 
     def __post_init__(self):

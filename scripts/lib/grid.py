@@ -9,10 +9,10 @@ that finished leaves results/<table>/<task>/<variant>-seed<k>.json (evaluation, 
 source, steps to 90 %, wall time, commit, CPU) and no bag or checkpoint; every 5 minutes the command says
 where each running cell stands. Cells that resume go first, then the largest budgets. A cell with a
 record is done; one stopped part way resumes from its checkpoint; the command can be stopped at any
-moment (Ctrl-C or SIGTERM) and run again. A record or a run
-made with other learner params than grid.yaml now lays over its task is superseded: it moves to a
-superseded/ folder beside it (the rendered table lists it apart) and the cell runs again. So is a record of
-another budget; a finished run of a smaller budget then continues from its checkpoint.
+moment (Ctrl-C or SIGTERM) and run again. A record or a run made with other learner params than grid.yaml
+now lays over its task is superseded: it moves to a superseded/ folder beside it (the rendered table lists
+it apart) and the cell runs again. So is a record of another budget; a finished run of a smaller budget
+then continues from its checkpoint.
 """
 
 from __future__ import annotations

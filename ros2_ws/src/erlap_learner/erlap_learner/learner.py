@@ -121,14 +121,14 @@ class Learner:
         self.lock = threading.RLock()     # agent and buffer are shared with the node's callbacks
         self.update_budget = 0.0
         self.last_update = None
-        self.success_in_buffer = False    # a successful transition has entered D (kept once true)
+        self.success_in_buffer = False    # a successful transition has entered D (set as they enter; on resume from D)
         self.started_at = time.time()     # wall clock of the run's start (kept across resumes)
 
     # -- acting -------------------------------------------------------------------------------------
     def choose(self, obs: np.ndarray) -> tuple[int, np.ndarray]:
         """Uniform random primitives during warm-up, then Algorithm 1 lines 6-7."""
         if self.counters.rl_steps < self.config.warmup_steps or (self.config.warmup_until_success
-                                                                   and not self.success_seen()):
+                                                                   and not self.success_in_buffer):
             index = int(self.rng.integers(self.info.space.n_types))
             params = self.rng.uniform(-1, 1, self.info.space.param_dims[index]).astype(np.float32)
             return self.info.space.types[index], params
@@ -175,6 +175,7 @@ class Learner:
             self.agent.observe(e.state)
             self.buffer.add(e.state, self.info.space.index(e.ptype), e.params, e.reward, e.next_state,
                             e.terminal, e.episode_end, e.success, e.source, e.episode_id)
+            self.success_in_buffer = self.success_in_buffer or bool(e.success)
 
     def store(self, e: Experience) -> None:
         self._add_to_buffer(e)
@@ -203,16 +204,9 @@ class Learner:
         self.counters.updates += 1
         return True
 
-    def success_seen(self) -> bool:
-        """Whether a successful transition has entered D (it stays True once it is)."""
-        if not self.success_in_buffer:
-            with self.lock:
-                self.success_in_buffer = bool(self.buffer.success[:len(self.buffer)].any())
-        return self.success_in_buffer
-
     def temperatures_tuned(self) -> bool:
         """False while hold_temperatures_until_success holds them: until D has a successful transition."""
-        return not self.config.hold_temperatures_until_success or self.success_seen()
+        return not self.config.hold_temperatures_until_success or self.success_in_buffer
 
     def train_due(self) -> None:
         while self.train_step_if_due():
@@ -287,6 +281,7 @@ class Learner:
             checkpoint.set_rng_state(state['rng'], self.rng)
             if 'buffer' in state:
                 self.buffer.load_state_dict(state['buffer'])
+                self.success_in_buffer = bool(self.buffer.success[:len(self.buffer)].any())
 
 
 def agent_from_checkpoint(state: dict) -> tuple[Agent, EnvInfo]:

@@ -395,8 +395,11 @@ def test_the_warm_up_can_last_until_a_success_enters_d():
         learner.choose(obs)
         return learner.rng.bit_generator.state != before
 
-    assert draws_from_the_warm_up_rng() and not learner.success_seen()
+    assert draws_from_the_warm_up_rng() and not learner.success_in_buffer
     learner.store(Experience('e0', 0, obs, SPACE.types[0], np.zeros(2), 0.0, obs, False, False, False, 20))
     assert draws_from_the_warm_up_rng()             # a transition that failed changes nothing
     learner.store(Experience('e0', 1, obs, SPACE.types[0], np.zeros(2), 1.0, obs, True, True, True, 20))
-    assert learner.success_seen() and not draws_from_the_warm_up_rng()    # the policy acts from now on
+    assert learner.success_in_buffer and not draws_from_the_warm_up_rng()    # the policy acts from now on
+    resumed = Learner(info, LearnerConfig(buffer_size=64, warmup_until_success=True), SACConfig(hidden=(8,)))
+    resumed.load_state_dict(learner.state_dict())
+    assert resumed.success_in_buffer                  # read back from the resumed D

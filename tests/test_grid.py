@@ -236,6 +236,32 @@ def test_resumed_cells_run_first_then_the_largest_budgets(tmp_path, grid_root, c
     assert spec['tasks']['nut_assembly'][1] > spec['tasks']['stack'][1] > spec['tasks']['lift'][1]
 
 
+def test_the_plan_estimates_each_cell_from_the_rates_of_this_cpu_s_records(tmp_path):
+    def record(task, variant, seed, steps, minutes, model='AMD EPYC'):
+        grid.write_record(tmp_path / 'results' / 'table1' / task / f'{variant}-seed{seed}.json',
+                          {'variant': variant, 'env_steps': {'total': steps}, 'wall_minutes': minutes,
+                           'cpu': {'model': model, 'flags': ['avx2']}})
+    record('lift', 'ERLAP', 0, 20_000, 20.0)
+    record('stack', 'ERLAP', 0, 60_000, 100.0)          # ERLAP: 80,000 env steps in 120 min
+    record('lift', 'SAC', 0, 20_000, 10.0)
+    record('lift', 'MAPLE', 0, 20_000, 1.0, model='Intel Xeon')     # another CPU's: not counted
+    grid.write_record(tmp_path / 'results' / 'table1' / 'lift' / 'superseded' / 'MAPLE-seed1.json',
+                      {'variant': 'MAPLE', 'env_steps': {'total': 20_000}, 'wall_minutes': 1.0,
+                       'cpu': {'model': 'AMD EPYC'}})                 # set aside: not counted
+    known = grid.rates(tmp_path, 'AMD EPYC')
+    assert known == {'ERLAP': pytest.approx(80_000 / 120), 'SAC': 2_000}
+    assert grid.estimate_minutes('ERLAP', 40_000, known) == pytest.approx(60)
+    assert grid.estimate_minutes('MAPLE', 40_000, known) == pytest.approx(60)     # the primitives library's rate
+    assert grid.estimate_minutes('TD3', 40_000, known) == pytest.approx(20)       # the flat one's
+    assert grid.estimate_minutes('TD3', 40_000, {'ERLAP': 500.0}) is None
+    spec = render_table.load_grid()['table1']
+    lines = grid.plan(spec, [('lift', 'MAPLE', 3), ('stack', 'TD3', 0)], {'ERLAP': 1_000.0}, jobs=2)
+    assert lines[0] == f'  lift MAPLE seed 3: {spec["tasks"]["lift"][1]:,} env steps, ~20 min'
+    assert lines[1] == f'  stack TD3 seed 0: {spec["tasks"]["stack"][1]:,} env steps'
+    assert lines[2].startswith('about 0.3 h of runs, 0.2 h at 2 at once')
+    assert lines[2].endswith('; 1 of the cells with no rate yet')
+
+
 def test_a_sigterm_to_the_grid_stops_its_runs_as_ctrl_c_would(tmp_path, grid_root, monkeypatch):
     """The runs get SIGINT (they save their state and end) and the grid returns 130, like a Ctrl-C."""
     import signal

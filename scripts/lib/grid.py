@@ -7,7 +7,8 @@ The grid (tasks with their budgets, variants with their seeds, the paper's figur
 Every (task, variant, seed) cell is a ``scripts/train`` run in runs/<table>/<task>/<variant>-seed<k>; one
 that finished leaves results/<table>/<task>/<variant>-seed<k>.json (evaluation, curves, env steps counted by
 source, steps to 90 %, wall time, commit, CPU) and no bag or checkpoint; every 5 minutes the command says
-where each running cell stands. Cells that resume go first, then the largest budgets. A cell with a
+where each running cell stands. Before it starts, it lists the cells to run with the wall time each should
+take at the rates of this CPU's records. Cells that resume go first, then the largest budgets. A cell with a
 record is done; one stopped part way resumes from its checkpoint; the command can be stopped at any
 moment (Ctrl-C or SIGTERM) and run again. A record or a run made with other learner params than grid.yaml
 now lays over its task is superseded: it moves to a superseded/ folder beside it (the rendered table lists
@@ -234,6 +235,43 @@ def run_order(table: str, spec: dict, cell: tuple[str, str, int]) -> tuple[bool,
     return not resumes, -spec['tasks'][cell[0]][1]
 
 
+def rates(root: Path, model: str) -> dict[str, float]:
+    """Total env steps per wall minute of each variant over its committed records (both tables) whose runs went
+    on a CPU of ``model``; the grid ran most of them two at a time."""
+    steps, minutes = {}, {}
+    for path in sorted((root / 'results').glob('table*/*/*.json')):       # superseded/ lies one level deeper
+        record = read_json(path)
+        if (record.get('cpu') or {}).get('model') == model and record.get('wall_minutes'):
+            variant = record['variant']
+            steps[variant] = steps.get(variant, 0) + record['env_steps']['total']
+            minutes[variant] = minutes.get(variant, 0.0) + record['wall_minutes']
+    return {v: steps[v] / minutes[v] for v in steps}
+
+
+def estimate_minutes(variant: str, budget: int, known: dict[str, float]) -> float | None:
+    """A cell's wall minutes at its variant's rate, else at the mean rate of the variants of its library
+    (flat or primitives: the update's cost differs ~3x); None where no record tells."""
+    flat = 'atomic' in VARIANTS[variant][0]
+    alike = [r for v, r in known.items() if v in VARIANTS and ('atomic' in VARIANTS[v][0]) == flat]
+    rate = known.get(variant) or (sum(alike) / len(alike) if alike else None)
+    return budget / rate if rate else None
+
+
+def plan(spec: dict, todo: list[tuple[str, str, int]], known: dict[str, float], jobs: int) -> list[str]:
+    """A line per cell to run with its budget and estimated wall time, and the total."""
+    lines, total, unknown = [], 0.0, 0
+    for task, variant, seed in todo:
+        budget = spec['tasks'][task][1]
+        minutes = estimate_minutes(variant, budget, known)
+        total, unknown = total + (minutes or 0.0), unknown + (minutes is None)
+        lines.append(f'  {task} {variant} seed {seed}: {budget:,} env steps'
+                     + (f', ~{minutes:.0f} min' if minutes else ''))
+    if todo:
+        lines.append(f'about {total / 60:.1f} h of runs, {total / 60 / max(jobs, 1):.1f} h at {jobs} at once, at the '
+                     "rates of this CPU's records" + (f'; {unknown} of the cells with no rate yet' if unknown else ''))
+    return lines
+
+
 terminated = False
 
 
@@ -333,8 +371,7 @@ def main(argv=None) -> int:
     todo.sort(key=lambda c: run_order(args.table, spec, c))
     print(f'{args.table}: {len(chosen) - len(todo)} of {len(chosen)} cells done; {len(todo)} to run '
           f'({cpu_info().describe()})', flush=True)
-    for task, variant, seed in todo:
-        print(f'  {task} {variant} seed {seed}: {spec["tasks"][task][1]:,} env steps')
+    print('\n'.join(plan(spec, todo, rates(ROOT, cpu_info().model), args.jobs)), flush=True)
     if args.dry_run or not todo:
         render(args.table, spec, ROOT)
         return 0

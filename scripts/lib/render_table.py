@@ -1,7 +1,8 @@
 """docs/<table>.md and its figures, rendered from the committed records in results/<table>/ alone.
 
 The layout is the paper's: rows of algorithms, a column per task and the average, mean ± std over seeds,
-with the paper's own figures below; then steps to 90 % training success, the return curves (Fig. 4 / 6),
+with the paper's own figures below; then steps to 90 % training success and ERLAP's against the others
+(efficiency.py), the first success, the return curves (Fig. 4 / 6),
 the Eq. 8 proportion (Fig. 7) and one line per cell.
 """
 
@@ -10,6 +11,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import efficiency
 import numpy as np
 import yaml
 from erlap_evolver.operators import KINDS as MUTATION_KINDS
@@ -282,6 +284,7 @@ def render(table: str, spec: dict, root: Path = ROOT, with_figures: bool = True)
               'episodes first reached 90 % success; mean ± std over the seeds that reached it (reached / run).', '',
               header, rule]
     lines += [steps_row(v, spec, records) for v in spec['variants']]
+    lines += efficiency.section(spec, records)
     lines += ['', '## First success', '',
               'Total env steps (every source, counted in the bag) when the first episode that reached the goal ended; '
               'mean ± std over the runs that had one (had one / runs whose record counts it; records made before '

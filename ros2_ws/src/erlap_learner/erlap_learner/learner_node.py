@@ -150,7 +150,7 @@ class LearnerNode(Node):
         self.get_logger().info(
             f'task {info.task} ({info.reward_mode}, {info.library}): obs {info.obs_dim}, types '
             f'{list(info.space.types)}, L {info.max_execution_length}, replay {self.config.replay_mode}, '
-            f'absorbing success {learner.sac_config.success_reward:g}'
+            f'discount {learner.sac_config.gamma:g}, absorbing success {learner.sac_config.success_reward:g}'
             f'{", temperatures held until D has a success" if self.config.hold_temperatures_until_success else ""}'
             f'{resumed}')
         self.record_settings()

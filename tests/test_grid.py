@@ -201,8 +201,10 @@ def test_each_operator_s_offspring_that_reached_the_goal_are_summed_over_a_task_
 def test_a_running_cell_s_progress_is_its_counted_env_steps_and_recent_training_success(tmp_path):
     assert grid.progress(tmp_path / 'nothing yet', 20_000) == 'starting'
     fake_run(tmp_path / 'run')          # 300 episodes, successful from episode 150 on
+    # its last 100 episodes ran 990 env steps in 198 s: 17,002 more take 57 min
     assert grid.progress(tmp_path / 'run', 20_000) == ('2,998 of 20,000 env steps (15%), training success 100% '
-                                                       'over the last 100 episodes')
+                                                       'over the last 100 episodes, ~57 min left')
+    assert grid.progress(tmp_path / 'run', 2_000).endswith('over the last 100 episodes')     # past its budget
     assert grid.progress(tmp_path / 'run', 20_000, window=300).startswith('2,998') and '50%' in grid.progress(
         tmp_path / 'run', 20_000, window=300)
 

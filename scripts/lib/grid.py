@@ -216,16 +216,21 @@ def train_command(run: Path, spec: dict, task: str, variant: str, seed: int, res
 
 
 def progress(run: Path, budget: int, window: int = 100) -> str:
-    """Where a running cell stands: total env steps of its budget (counted by the learner), and the training
-    success of its last ``window`` RL episodes."""
+    """Where a running cell stands: total env steps of its budget (counted by the learner), the training
+    success of its last ``window`` RL episodes, and the wall time left at the pace of those episodes."""
     rows = read_episodes(run)
     if not rows:
         return 'starting'
-    last = rows[-1]
-    steps = int(last['rl_steps']) + int(last.get('evolver_steps') or 0)
+
+    def total(row):
+        return int(row['rl_steps']) + int(row.get('evolver_steps') or 0)
+    steps, first = total(rows[-1]), rows[-window:][0]
     recent = [float(r['success']) for r in rows[-window:]]
+    seconds = float(rows[-1].get('wall_s') or 0) - float(first.get('wall_s') or 0)
+    pace = steps - total(first)
+    left = f', ~{(budget - steps) * seconds / pace / 60:.0f} min left' if seconds > 0 and pace > 0 else ''
     return (f'{steps:,} of {budget:,} env steps ({steps / budget:.0%}), training success '
-            f'{sum(recent) / len(recent):.0%} over the last {len(recent)} episodes')
+            f'{sum(recent) / len(recent):.0%} over the last {len(recent)} episodes' + (left if steps < budget else ''))
 
 
 def run_order(table: str, spec: dict, cell: tuple[str, str, int]) -> tuple[bool, int]:

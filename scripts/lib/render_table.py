@@ -14,6 +14,7 @@ from pathlib import Path
 import efficiency
 import numpy as np
 import yaml
+from compare import COLORS
 from erlap_evolver.operators import KINDS as MUTATION_KINDS
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -21,8 +22,6 @@ GRID = ROOT / 'results' / 'grid.yaml'
 # absorbing_success.yaml set sac.success_reward 0.13 before that became the task's own default
 # (Task.success_reward) on the four tasks grid.yaml laid it over; records and runs made with it match the defaults.
 DEFAULTS_NOW = {'absorbing_success.yaml': 0.13}
-COLORS = {'ERLAP': 'tab:red', 'MAPLE': 'tab:blue', 'MAPLE+PER': 'tab:green', 'SAC': 'tab:gray', 'TD3': 'tab:brown',
-          'TRAPs': 'tab:purple'}
 
 
 def learner_params_of(made_with: dict) -> list[str]:

@@ -44,8 +44,8 @@ def rank_sum_p(base: list[float], other: list[float]) -> float:
 
 
 def fewer_steps(base: list[float], other: list[float], budget: int) -> str:
-    """'34 % fewer' (or more) of ERLAP's median on the other's; a bound where the other's median lies past
-    the budget; what stands where ERLAP's does."""
+    """'34 % fewer' (or more): ERLAP's median against the other's; a bound where only the other's median
+    lies past the budget; which median was not reached otherwise."""
     mb, mo = float(np.median(base)), float(np.median(other))
     if math.isinf(mb):
         return 'ERLAP\'s median not reached' if math.isfinite(mo) else 'neither median reached'

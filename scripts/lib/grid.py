@@ -63,6 +63,11 @@ def downsample(rows: list, points: int = CURVE_POINTS) -> list:
     return [rows[k] for k in keep]
 
 
+def total_env_steps(row: dict) -> int:
+    """An episodes.csv row's total env steps so far: the learner's and the evolver's transitions in D."""
+    return int(row['rl_steps']) + int(row.get('evolver_steps') or 0)
+
+
 def curve(run: Path, window: int = 100) -> list[list[float]]:
     """[total env steps, training success, training return] of the last ``window`` RL episodes, over the run.
     Total env steps are counted (the learner's plus the evolver's transitions in D at each episode's end)."""
@@ -72,7 +77,7 @@ def curve(run: Path, window: int = 100) -> list[list[float]]:
     points = []
     for k, r in enumerate(rows):
         lo = max(0, k + 1 - window)
-        total = int(r['rl_steps']) + int(r.get('evolver_steps') or 0)
+        total = total_env_steps(r)
         points.append([total, round(float(success[lo:k + 1].mean()), 4), round(float(ret[lo:k + 1].mean()), 4)])
     return downsample(points)
 
@@ -222,12 +227,10 @@ def progress(run: Path, budget: int, window: int = 100) -> str:
     if not rows:
         return 'starting'
 
-    def total(row):
-        return int(row['rl_steps']) + int(row.get('evolver_steps') or 0)
-    steps, first = total(rows[-1]), rows[-window:][0]
+    steps, first = total_env_steps(rows[-1]), rows[-window:][0]
     recent = [float(r['success']) for r in rows[-window:]]
     seconds = float(rows[-1].get('wall_s') or 0) - float(first.get('wall_s') or 0)
-    pace = steps - total(first)
+    pace = steps - total_env_steps(first)
     left = f', ~{(budget - steps) * seconds / pace / 60:.0f} min left' if seconds > 0 and pace > 0 else ''
     return (f'{steps:,} of {budget:,} env steps ({steps / budget:.0%}), training success '
             f'{sum(recent) / len(recent):.0%} over the last {len(recent)} episodes' + (left if steps < budget else ''))

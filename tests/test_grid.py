@@ -262,6 +262,20 @@ def test_the_plan_estimates_each_cell_from_the_rates_of_this_cpu_s_records(tmp_p
     assert lines[1] == f'  stack TD3 seed 0: {spec["tasks"]["stack"][1]:,} env steps'
     assert lines[2].startswith('about 0.3 h of runs, 0.2 h at 2 at once')
     assert lines[2].endswith('; 1 of the cells with no rate yet')
+    half = spec['tasks']['lift'][1] // 2                 # a stopped cell: its estimate covers only the rest
+    lines = grid.plan(spec, [('lift', 'MAPLE', 3)], {'ERLAP': 1_000.0}, jobs=1, started={('lift', 'MAPLE', 3): half})
+    assert lines[0] == f'  lift MAPLE seed 3: {spec["tasks"]["lift"][1]:,} env steps (resumes at {half:,}), ~10 min'
+
+
+def test_a_stopped_cell_holds_the_env_steps_of_its_last_episode_once_it_has_a_checkpoint(tmp_path):
+    run = tmp_path / 'run'
+    (run / 'checkpoints').mkdir(parents=True)
+    (run / 'episodes.csv').write_text('episode,rl_steps,evolver_steps,success,return\n'
+                                      '0,100,40,0,0.1\n1,220,90,1,1.0\n')
+    assert grid.resumed_steps(run) == 0                  # no checkpoint: the run starts afresh
+    (run / 'checkpoints' / 'learner.pt').write_bytes(b'')
+    assert grid.resumed_steps(run) == 310
+    assert grid.resumed_steps(tmp_path / 'absent') == 0
 
 
 def test_a_sigterm_to_the_grid_stops_its_runs_as_ctrl_c_would(tmp_path, grid_root, monkeypatch):

@@ -265,15 +265,27 @@ def estimate_minutes(variant: str, budget: int, known: dict[str, float]) -> floa
     return budget / rate if rate else None
 
 
-def plan(spec: dict, todo: list[tuple[str, str, int]], known: dict[str, float], jobs: int) -> list[str]:
-    """A line per cell to run with its budget and estimated wall time, and the total."""
+def resumed_steps(run: Path) -> int:
+    """Total env steps a stopped cell already holds (0 where it starts afresh): a resume runs only the rest."""
+    if not (run / 'checkpoints' / 'learner.pt').is_file():
+        return 0
+    rows = read_episodes(run)
+    return total_env_steps(rows[-1]) if rows else 0
+
+
+def plan(spec: dict, todo: list[tuple[str, str, int]], known: dict[str, float], jobs: int,
+         started: dict | None = None) -> list[str]:
+    """A line per cell to run with its budget and estimated wall time, and the total. ``started`` gives the
+    env steps a resuming cell already holds; its estimate covers the rest."""
     lines, total, unknown = [], 0.0, 0
     for task, variant, seed in todo:
         budget = spec['tasks'][task][1]
-        minutes = estimate_minutes(variant, budget, known)
+        held = (started or {}).get((task, variant, seed), 0)
+        minutes = estimate_minutes(variant, max(budget - held, 0), known)
         total, unknown = total + (minutes or 0.0), unknown + (minutes is None)
         lines.append(f'  {task} {variant} seed {seed}: {budget:,} env steps'
-                     + (f', ~{minutes:.0f} min' if minutes else ''))
+                     + (f' (resumes at {held:,})' if held else '')
+                     + (f', ~{minutes:.0f} min' if minutes is not None else ''))
     if todo:
         lines.append(f'about {total / 60:.1f} h of runs, {total / 60 / max(jobs, 1):.1f} h at {jobs} at once, at the '
                      "rates of this CPU's records" + (f'; {unknown} of the cells with no rate yet' if unknown else ''))
@@ -379,7 +391,8 @@ def main(argv=None) -> int:
     todo.sort(key=lambda c: run_order(args.table, spec, c))
     print(f'{args.table}: {len(chosen) - len(todo)} of {len(chosen)} cells done; {len(todo)} to run '
           f'({cpu_info().describe()})', flush=True)
-    print('\n'.join(plan(spec, todo, rates(ROOT, cpu_info().model), args.jobs)), flush=True)
+    started = {c: resumed_steps(run_path(args.table, *c)) for c in todo}
+    print('\n'.join(plan(spec, todo, rates(ROOT, cpu_info().model), args.jobs, started)), flush=True)
     if args.dry_run or not todo:
         render(args.table, spec, ROOT)
         return 0

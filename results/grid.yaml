@@ -30,6 +30,11 @@ table1:
     MAPLE: [100.0, 95.0, 99.0, 100.0, 91.5, 98.0]
     TRAPs: [100.0, 99.3, 100.0, 98.5, 95.0, 98.5]
     ERLAP: [100.0, 98.12, 100.0, 100.0, 97.5, 100.0]
+  goal:             # what the table sets out to reach (scripts/lib/goal.py judges each task)
+    variants: [ERLAP]
+    seeds: 3
+    every_seed: 95    # % evaluation success, on each seed
+    average: 99.27    # over the tasks' means: the paper's ERLAP
   paper_fewer_steps:   # the paper's "ERLAP uses fewer steps": % reduction over all its tasks
     MAPLE: 30.1
     TRAPs: 18.8         # "more than"
@@ -52,6 +57,11 @@ table2:
     MAPLE: [99.1, 78.3, 0.0, 0.0]
     TRAPs: [98.5, 30.5, 0.0, 0.0]
     MAPLE+PER: [99.2, 92.3, 74.6, 0.0]
+  goal:
+    variants: [ERLAP, ERLAP-novelty]   # novelty becomes ERLAP's default if it meets the goal where ERLAP misses
+    seeds: 3
+    every_seed: 50
+    mean: paper       # each task's mean at or above the paper's ERLAP
   paper_fewer_steps:   # task: % fewer steps than the variant
     MAPLE: {lift: 66.6, stack: 41.7}
     TRAPs: {lift: 40.0}

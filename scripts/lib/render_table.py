@@ -1,9 +1,9 @@
 """docs/<table>.md and its figures, rendered from the committed records in results/<table>/ alone.
 
 The layout is the paper's: rows of algorithms, a column per task and the average, mean ± std over seeds,
-with the paper's own figures below; then steps to 90 % training success and ERLAP's against the others
-(efficiency.py), the first success, the return curves (Fig. 4 / 6),
-the Eq. 8 proportion (Fig. 7) and one line per cell.
+with the paper's own figures below; then whether each task meets the table's goal (goal.py), steps to 90 %
+training success and ERLAP's against the others (efficiency.py), the first success, the return curves
+(Fig. 4 / 6), the Eq. 8 proportion (Fig. 7) and one line per cell.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ import json
 from pathlib import Path
 
 import efficiency
+import goal
 import numpy as np
 import yaml
 from compare import COLORS
@@ -278,6 +279,7 @@ def render(table: str, spec: dict, root: Path = ROOT, with_figures: bool = True)
               rule + '---|']
     lines += [f'| {v} (paper) | ' + ' | '.join(f'{x:g}' for x in xs) + f' | {np.mean(xs):.2f} |'
               for v, xs in spec['paper'].items()]
+    lines += goal.section(spec, records)
     lines += ['', '## Steps to 90 % training success', '',
               'Total env steps (the learner\'s and the evolver\'s, counted) at which the last 100 RL training '
               'episodes first reached 90 % success; mean ± std over the seeds that reached it (reached / run).', '',

@@ -1,0 +1,67 @@
+"""Whether each task's cells meet the goal that results/grid.yaml sets a table, rendered into docs/<table>.md.
+
+A goal names the variants it judges, the seeds each task needs, the evaluation success every seed must
+reach, and optionally a mean per task (the paper's figure: ``mean: paper``) and an average over the tasks.
+A task is *missed* as soon as its records rule the goal out (a seed below the floor, or a mean that the
+seeds still to run could not lift to the target even at 100 %), *open* while seeds remain, else *met*.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def rates_of(records: list[dict], task: str, variant: str) -> list[tuple[int, float]]:
+    """(seed, evaluation success %) of each record of a cell, by seed."""
+    return sorted((r['seed'], 100 * r['evaluation']['success_rate']) for r in records
+                  if r['task'] == task and r['variant'] == variant)
+
+
+def verdict(rates: list[tuple[int, float]], seeds: int, floor: float, target: float | None) -> str:
+    """'met', 'open (n of seeds)' or 'missed: why' for one task's seeds against the goal."""
+    low = [f'seed {s} at {x:.0f} %' for s, x in rates if x < floor]
+    if low:
+        return 'missed: ' + ', '.join(low)
+    values = [x for _, x in rates]
+    if target is not None:
+        best = (sum(values) + 100.0 * max(seeds - len(values), 0)) / max(seeds, len(values), 1)
+        if best < target:
+            return f'missed: mean {np.mean(values):.1f} < {target:g}'
+    if len(values) < seeds:
+        return f'open ({len(values)} of {seeds} seeds)'
+    return 'met' if target is None else f'met (mean {np.mean(values):.1f})'
+
+
+def section(spec: dict, records: list[dict]) -> list[str]:
+    """The goal in words, then a row per judged variant with each task's verdict and the average's."""
+    goal = spec.get('goal')
+    if not goal:
+        return []
+    tasks, floor, seeds = list(spec['tasks']), goal['every_seed'], goal['seeds']
+    targets = spec['paper']['ERLAP'] if goal.get('mean') == 'paper' else [None] * len(tasks)
+    words = [f'evaluation success ≥ {floor:g} % on each of {seeds} seeds per task']
+    if goal.get('mean') == 'paper':
+        words.append("a mean over the seeds at or above the paper's ERLAP on each task")
+    if goal.get('average') is not None:
+        words.append(f"an average over the tasks ≥ {goal['average']:g} %")
+    header = '| variant | ' + ' | '.join(spec['tasks'][t][0] for t in tasks) + ' | average |'
+    lines = ['', '## The goal', '', 'This project\'s goal for the table: ' + '; '.join(words) + '. A task is missed '
+             'once its records rule that out, open while seeds remain to run.', '', header,
+             '|---' * (len(tasks) + 2) + '|']
+    for variant in goal['variants']:
+        cells, means = [], []
+        for task, target in zip(tasks, targets):
+            rates = rates_of(records, task, variant)
+            cells.append(verdict(rates, seeds, floor, target) if rates else 'open (no seed yet)')
+            means += [float(np.mean([x for _, x in rates]))] if rates else []
+        lines.append(f'| {variant} | ' + ' | '.join(cells) + f' | {average_verdict(goal, means, len(tasks))} |')
+    return lines
+
+
+def average_verdict(goal: dict, means: list[float], tasks: int) -> str:
+    if not means:
+        return '—'
+    text = f'{np.mean(means):.2f}' + ('' if len(means) == tasks else f' ({len(means)} of {tasks} tasks)')
+    if goal.get('average') is None:
+        return text
+    return text + (' ≥ ' if np.mean(means) >= goal['average'] else ' < ') + f"{goal['average']:g}"

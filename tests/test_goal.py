@@ -1,0 +1,35 @@
+"""Each task's cells judged against the goal grid.yaml sets its table: missed as soon as the records rule it out."""
+
+import goal
+import render_table
+
+
+def test_a_seed_below_the_floor_misses_the_goal_whatever_else_remains():
+    assert goal.verdict([(0, 100.0), (2, 40.0)], seeds=3, floor=50, target=None) == 'missed: seed 2 at 40 %'
+
+
+def test_a_task_stays_open_until_its_seeds_have_run_then_is_met():
+    assert goal.verdict([(0, 99.0)], seeds=3, floor=95, target=None) == 'open (1 of 3 seeds)'
+    assert goal.verdict([(0, 99.0), (1, 95.0), (2, 100.0)], seeds=3, floor=95, target=None) == 'met'
+    assert goal.verdict([(k, 100.0) for k in range(5)], seeds=3, floor=95, target=None) == 'met'   # more seeds
+
+
+def test_a_mean_that_the_seeds_left_could_not_lift_to_the_target_is_missed_early():
+    assert goal.verdict([(0, 60.0)], seeds=3, floor=50, target=81.8) == 'open (1 of 3 seeds)'      # 86.7 at best
+    assert goal.verdict([(0, 60.0), (1, 70.0)], seeds=3, floor=50, target=81.8) == 'missed: mean 65.0 < 81.8'
+    assert goal.verdict([(0, 80.0), (1, 90.0), (2, 80.0)], seeds=3, floor=50, target=81.8) == 'met (mean 83.3)'
+
+
+def test_the_section_judges_every_task_of_each_goal_variant_and_the_average():
+    spec = {'tasks': {'lift': ['LIF', 20_000], 'stack': ['STA', 60_000]},
+            'paper': {'ERLAP': [100.0, 100.0]},
+            'goal': {'variants': ['ERLAP'], 'seeds': 3, 'every_seed': 95, 'average': 99.27}}
+    records = [{'task': 'lift', 'variant': 'ERLAP', 'seed': k, 'evaluation': {'success_rate': 1.0}} for k in range(3)]
+    lines = goal.section(spec, records)
+    assert lines[-1] == '| ERLAP | met | open (no seed yet) | 100.00 (1 of 2 tasks) ≥ 99.27 |'
+    assert goal.section({k: v for k, v in spec.items() if k != 'goal'}, records) == []
+
+
+def test_both_tables_declare_a_goal_whose_variants_they_run():
+    for spec in render_table.load_grid().values():
+        assert set(spec['goal']['variants']) <= set(spec['variants'])

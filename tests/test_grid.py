@@ -5,6 +5,7 @@ import json
 import shutil
 from pathlib import Path
 
+import estimate
 import grid
 import pytest
 import render_table
@@ -250,20 +251,21 @@ def test_the_plan_estimates_each_cell_from_the_rates_of_this_cpu_s_records(tmp_p
     grid.write_record(tmp_path / 'results' / 'table1' / 'lift' / 'superseded' / 'MAPLE-seed1.json',
                       {'variant': 'MAPLE', 'env_steps': {'total': 20_000}, 'wall_minutes': 1.0,
                        'cpu': {'model': 'AMD EPYC'}})                 # set aside: not counted
-    known = grid.rates(tmp_path, 'AMD EPYC')
+    known = estimate.rates(tmp_path, 'AMD EPYC')
     assert known == {'ERLAP': pytest.approx(80_000 / 120), 'SAC': 2_000}
-    assert grid.estimate_minutes('ERLAP', 40_000, known) == pytest.approx(60)
-    assert grid.estimate_minutes('MAPLE', 40_000, known) == pytest.approx(60)     # the primitives library's rate
-    assert grid.estimate_minutes('TD3', 40_000, known) == pytest.approx(20)       # the flat one's
-    assert grid.estimate_minutes('TD3', 40_000, {'ERLAP': 500.0}) is None
+    assert estimate.estimate_minutes('ERLAP', 40_000, known) == pytest.approx(60)
+    assert estimate.estimate_minutes('MAPLE', 40_000, known) == pytest.approx(60)     # the primitives library's rate
+    assert estimate.estimate_minutes('TD3', 40_000, known) == pytest.approx(20)       # the flat one's
+    assert estimate.estimate_minutes('TD3', 40_000, {'ERLAP': 500.0}) is None
     spec = render_table.load_grid()['table1']
-    lines = grid.plan(spec, [('lift', 'MAPLE', 3), ('stack', 'TD3', 0)], {'ERLAP': 1_000.0}, jobs=2)
+    lines = estimate.plan(spec, [('lift', 'MAPLE', 3), ('stack', 'TD3', 0)], {'ERLAP': 1_000.0}, jobs=2)
     assert lines[0] == f'  lift MAPLE seed 3: {spec["tasks"]["lift"][1]:,} env steps, ~20 min'
     assert lines[1] == f'  stack TD3 seed 0: {spec["tasks"]["stack"][1]:,} env steps'
     assert lines[2].startswith('about 0.3 h of runs, 0.2 h at 2 at once')
     assert lines[2].endswith('; 1 of the cells with no rate yet')
     half = spec['tasks']['lift'][1] // 2                 # a stopped cell: its estimate covers only the rest
-    lines = grid.plan(spec, [('lift', 'MAPLE', 3)], {'ERLAP': 1_000.0}, jobs=1, started={('lift', 'MAPLE', 3): half})
+    cell = ('lift', 'MAPLE', 3)
+    lines = estimate.plan(spec, [cell], {'ERLAP': 1_000.0}, jobs=1, started={cell: half})
     assert lines[0] == f'  lift MAPLE seed 3: {spec["tasks"]["lift"][1]:,} env steps (resumes at {half:,}), ~10 min'
 
 
@@ -272,10 +274,10 @@ def test_a_stopped_cell_holds_the_env_steps_of_its_last_episode_once_it_has_a_ch
     (run / 'checkpoints').mkdir(parents=True)
     (run / 'episodes.csv').write_text('episode,rl_steps,evolver_steps,success,return\n'
                                       '0,100,40,0,0.1\n1,220,90,1,1.0\n')
-    assert grid.resumed_steps(run) == 0                  # no checkpoint: the run starts afresh
+    assert estimate.resumed_steps(run) == 0                  # no checkpoint: the run starts afresh
     (run / 'checkpoints' / 'learner.pt').write_bytes(b'')
-    assert grid.resumed_steps(run) == 310
-    assert grid.resumed_steps(tmp_path / 'absent') == 0
+    assert estimate.resumed_steps(run) == 310
+    assert estimate.resumed_steps(tmp_path / 'absent') == 0
 
 
 def test_a_sigterm_to_the_grid_stops_its_runs_as_ctrl_c_would(tmp_path, grid_root, monkeypatch):

@@ -31,9 +31,10 @@ from pathlib import Path
 import numpy as np
 from compare import VARIANTS, finished, prepare
 from erlap_core.cpu import cpu_info
+from estimate import plan, rates, resumed_steps
 from render_table import learner_params_of, load_grid, render
 
-from results import read_episodes, read_json, time_to_success
+from results import read_episodes, read_json, time_to_success, total_env_steps
 
 ROOT = Path(__file__).resolve().parents[2]
 CURVE_POINTS = 100         # a record's curves are downsampled to about this many points
@@ -61,11 +62,6 @@ def downsample(rows: list, points: int = CURVE_POINTS) -> list:
         return rows
     keep = np.unique(np.linspace(0, len(rows) - 1, points).round().astype(int))
     return [rows[k] for k in keep]
-
-
-def total_env_steps(row: dict) -> int:
-    """An episodes.csv row's total env steps so far: the learner's and the evolver's transitions in D."""
-    return int(row['rl_steps']) + int(row.get('evolver_steps') or 0)
 
 
 def curve(run: Path, window: int = 100) -> list[list[float]]:
@@ -241,55 +237,6 @@ def run_order(table: str, spec: dict, cell: tuple[str, str, int]) -> tuple[bool,
     the long cells start early and the short ones fill in, so the last slot frees sooner."""
     resumes = (run_path(table, *cell) / 'checkpoints' / 'learner.pt').is_file()
     return not resumes, -spec['tasks'][cell[0]][1]
-
-
-def rates(root: Path, model: str) -> dict[str, float]:
-    """Total env steps per wall minute of each variant over its committed records (both tables) whose runs went
-    on a CPU of ``model``; the grid ran most of them two at a time."""
-    steps, minutes = {}, {}
-    for path in sorted((root / 'results').glob('table*/*/*.json')):       # superseded/ lies one level deeper
-        record = read_json(path)
-        if (record.get('cpu') or {}).get('model') == model and record.get('wall_minutes'):
-            variant = record['variant']
-            steps[variant] = steps.get(variant, 0) + record['env_steps']['total']
-            minutes[variant] = minutes.get(variant, 0.0) + record['wall_minutes']
-    return {v: steps[v] / minutes[v] for v in steps}
-
-
-def estimate_minutes(variant: str, budget: int, known: dict[str, float]) -> float | None:
-    """A cell's wall minutes at its variant's rate, else at the mean rate of the variants of its library
-    (flat or primitives: the update's cost differs ~3x); None where no record tells."""
-    flat = 'atomic' in VARIANTS[variant][0]
-    alike = [r for v, r in known.items() if v in VARIANTS and ('atomic' in VARIANTS[v][0]) == flat]
-    rate = known.get(variant) or (sum(alike) / len(alike) if alike else None)
-    return budget / rate if rate else None
-
-
-def resumed_steps(run: Path) -> int:
-    """Total env steps a stopped cell already holds (0 where it starts afresh): a resume runs only the rest."""
-    if not (run / 'checkpoints' / 'learner.pt').is_file():
-        return 0
-    rows = read_episodes(run)
-    return total_env_steps(rows[-1]) if rows else 0
-
-
-def plan(spec: dict, todo: list[tuple[str, str, int]], known: dict[str, float], jobs: int,
-         started: dict | None = None) -> list[str]:
-    """A line per cell to run with its budget and estimated wall time, and the total. ``started`` gives the
-    env steps a resuming cell already holds; its estimate covers the rest."""
-    lines, total, unknown = [], 0.0, 0
-    for task, variant, seed in todo:
-        budget = spec['tasks'][task][1]
-        held = (started or {}).get((task, variant, seed), 0)
-        minutes = estimate_minutes(variant, max(budget - held, 0), known)
-        total, unknown = total + (minutes or 0.0), unknown + (minutes is None)
-        lines.append(f'  {task} {variant} seed {seed}: {budget:,} env steps'
-                     + (f' (resumes at {held:,})' if held else '')
-                     + (f', ~{minutes:.0f} min' if minutes is not None else ''))
-    if todo:
-        lines.append(f'about {total / 60:.1f} h of runs, {total / 60 / max(jobs, 1):.1f} h at {jobs} at once, at the '
-                     "rates of this CPU's records" + (f'; {unknown} of the cells with no rate yet' if unknown else ''))
-    return lines
 
 
 terminated = False

@@ -38,6 +38,11 @@ def read_episodes(run: Path) -> list[dict]:
     return read_episode_log(run / 'episodes.csv')
 
 
+def total_env_steps(row: dict) -> int:
+    """An episodes.csv row's total env steps so far: the learner's and the evolver's transitions in D."""
+    return int(row['rl_steps']) + int(row.get('evolver_steps') or 0)
+
+
 def time_to_success(rows: list[dict], levels=(0.9, 0.95), window: int = 100) -> dict:
     """First point where the learner's last `window` RL episodes reached each success level.
 

@@ -9,7 +9,7 @@ table1:
     pick_place: [PAP, 40000]
     nut_assembly: [NAS, 100000]   # at 60,000 one seed of two was still climbing (64 %): its first successes came late
     peg_insert: [PIN, 60000]
-    cleanup: [CUP, 80000]
+    cleanup: [CUP, 100000]        # at 80,000 both seeds were still climbing (training success 75 and 64 %)
     stack: [STA, 60000]
   # learner_params:  {task: [params files]} laid over the learner's defaults for every variant of a task.
   # None is needed: where the dense reward pays 0.8 or more for holding the object short of the goal (the

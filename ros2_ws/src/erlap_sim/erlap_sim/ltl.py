@@ -157,7 +157,10 @@ class Progression:
         queue = deque([formula])
         while queue:
             f = queue.popleft()
-            self.successors[f] = {progress(f, a) for a in assignments} if not isinstance(f, bool) else {f}
+            # in the assignments' order, not a set's: a set of formulas iterates in the order of their strings'
+            # hashes, which differ per process, so the one-hot would mean another formula in the evaluator
+            nexts = [progress(f, a) for a in assignments] if not isinstance(f, bool) else [f]
+            self.successors[f] = list(dict.fromkeys(nexts))
             for g in self.successors[f]:
                 if g not in self.states:
                     if len(self.states) >= limit:

@@ -1,5 +1,9 @@
 """LTL progression (erlap_sim/ltl.py) and the TRAPs guidance of every task (reward modes '<mode>+ltl')."""
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from erlap_core.experience import LTL_GUIDANCE
@@ -72,3 +76,16 @@ def test_every_task_s_oracle_progresses_its_formula_to_true(task):
         assert guided.fitness == pytest.approx(base.fitness + LTL_PROGRESS_REWARD, abs=1e-6)
         final = env.env.observation[onehot.start:]
         assert final.sum() == 1 and np.argmax(final) == env.env.progression.index[True]
+
+
+def test_the_one_hot_numbers_each_task_s_formulas_alike_in_every_process():
+    """The sim that trained a policy and the evaluator that runs it are other processes, each with its own
+    string hash seed: the numbering must not hang on it, or the one-hot means another stage there."""
+    formulas = sorted({TASKS[task].formula for task in TASKS})
+    here = [Progression(parse(f)).states for f in formulas]
+    script = ('import sys; from erlap_sim.ltl import Progression, parse\n'
+              'print(repr([Progression(parse(f)).states for f in sys.argv[1:]]))')
+    for seed in ('1', '2', '3'):
+        out = subprocess.run([sys.executable, '-c', script, *formulas], capture_output=True, text=True, check=True,
+                             env={**os.environ, 'PYTHONHASHSEED': seed}).stdout
+        assert out.strip() == repr(here), f'PYTHONHASHSEED={seed} numbers the formulas otherwise'

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 from erlap_core.experience import MAX_EXECUTION_LENGTH
 
-from results import read_json
+from results import read_json, resumes
 
 ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = {  # name -> (scripts/train options, share of the total steps the learner runs)
@@ -131,7 +131,7 @@ def earlier_run(run: Path, name: str, args) -> Path | None:
     """The finished run of the --extend comparison that ``run`` continues, if any; ValueError if it is
     another task or not shorter."""
     earlier = Path(args.extend) / run.name if args.extend else None
-    if earlier is None or not finished(earlier) or (run / 'checkpoints' / 'learner.pt').is_file():
+    if earlier is None or not finished(earlier) or resumes(run):
         return None
     config = read_json(earlier / 'config.json')
     if (config.get('task'), config.get('reward_mode')) != (args.task, args.reward_mode):
@@ -149,7 +149,7 @@ def prepare(run: Path, earlier: Path | None) -> bool:
     """Get ``run`` ready to start; True if it resumes. A run stopped with a checkpoint resumes; a run of
     --extend is copied in and resumes; anything else left in ``run`` (a run killed before its first
     checkpoint) is removed and the run starts anew."""
-    if (run / 'checkpoints' / 'learner.pt').is_file():
+    if resumes(run):
         return True
     shutil.rmtree(run, ignore_errors=True)
     if earlier is None:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from compare import VARIANTS
 
-from results import read_episodes, read_json, total_env_steps
+from results import read_episodes, read_json, resumes, total_env_steps
 
 
 def rates(root: Path, model: str) -> dict[str, float]:
@@ -34,7 +34,7 @@ def estimate_minutes(variant: str, budget: int, known: dict[str, float]) -> floa
 
 def resumed_steps(run: Path) -> int:
     """Total env steps a stopped cell already holds (0 where it starts afresh): a resume runs only the rest."""
-    if not (run / 'checkpoints' / 'learner.pt').is_file():
+    if not resumes(run):
         return 0
     rows = read_episodes(run)
     return total_env_steps(rows[-1]) if rows else 0

@@ -34,7 +34,7 @@ from erlap_core.cpu import cpu_info
 from estimate import plan, rates, resumed_steps
 from render_table import learner_params_of, load_grid, render
 
-from results import read_episodes, read_json, time_to_success, total_env_steps
+from results import read_episodes, read_json, resumes, time_to_success, total_env_steps
 
 ROOT = Path(__file__).resolve().parents[2]
 CURVE_POINTS = 100         # a record's curves are downsampled to about this many points
@@ -235,8 +235,7 @@ def progress(run: Path, budget: int, window: int = 100) -> str:
 def run_order(table: str, spec: dict, cell: tuple[str, str, int]) -> tuple[bool, int]:
     """Cells that resume first (their work is half done), then the largest budgets: run two at a time,
     the long cells start early and the short ones fill in, so the last slot frees sooner."""
-    resumes = (run_path(table, *cell) / 'checkpoints' / 'learner.pt').is_file()
-    return not resumes, -spec['tasks'][cell[0]][1]
+    return not resumes(run_path(table, *cell)), -spec['tasks'][cell[0]][1]
 
 
 terminated = False

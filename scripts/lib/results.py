@@ -34,6 +34,11 @@ def read_json(path: Path) -> dict:
         return {}
 
 
+def resumes(run: Path) -> bool:
+    """A run stopped with a checkpoint: started again, it continues from there rather than anew."""
+    return (run / 'checkpoints' / 'learner.pt').is_file()
+
+
 def read_episodes(run: Path) -> list[dict]:
     return read_episode_log(run / 'episodes.csv')
 

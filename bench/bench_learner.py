@@ -121,6 +121,18 @@ def rate(update, b: Batch, seconds: float) -> float:
     return n / (time.perf_counter() - t0)
 
 
+def matmul_gflops(size: int, dtype: torch.dtype, seconds: float = 2.0) -> float:
+    """One square product's rate: what the CPU's vector units give each precision, before any network."""
+    a, b = torch.randn(size, size, dtype=dtype), torch.randn(size, size, dtype=dtype)
+    for _ in range(20):
+        a @ b
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        a @ b
+        n += 1
+    return 2 * size ** 3 * n / (time.perf_counter() - t0) / 1e9
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--batch', type=int, default=256)
@@ -144,6 +156,10 @@ def main() -> None:
         'batched, bf16 update': HierarchicalSAC(args.obs, space, replace(config, update_precision='bfloat16')).update,
         'per-type loop reference': LoopSAC(args.obs, space, config).update,
     }
+    products = {str(dt).removeprefix('torch.'): matmul_gflops(args.hidden, dt)
+                for dt in (torch.float32, torch.bfloat16)}
+    print(f'{args.hidden}x{args.hidden} matmul, {args.threads} threads ({torch.backends.cpu.get_cpu_capability()}): '
+          + ', '.join(f'{name} {g:.1f} GFLOP/s' for name, g in products.items()), flush=True)
     b = batch(args.obs, space, args.batch)
     for update in impls.values():      # warm-up
         rate(update, b, 1.0)

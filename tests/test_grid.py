@@ -240,19 +240,25 @@ def test_resumed_cells_run_first_then_the_largest_budgets(tmp_path, grid_root, c
 
 
 def test_the_plan_estimates_each_cell_from_the_rates_of_this_cpu_s_records(tmp_path):
-    def record(task, variant, seed, steps, minutes, model='AMD EPYC'):
+    amd = {'model': 'AMD EPYC', 'flags': ['avx2', 'fma']}
+
+    def record(task, variant, seed, steps, minutes, cpu=amd):
         grid.write_record(tmp_path / 'results' / 'table1' / task / f'{variant}-seed{seed}.json',
-                          {'variant': variant, 'env_steps': {'total': steps}, 'wall_minutes': minutes,
-                           'cpu': {'model': model, 'flags': ['avx2']}})
+                          {'variant': variant, 'env_steps': {'total': steps}, 'wall_minutes': minutes, 'cpu': cpu})
     record('lift', 'ERLAP', 0, 20_000, 20.0)
     record('stack', 'ERLAP', 0, 60_000, 100.0)          # ERLAP: 80,000 env steps in 120 min
     record('lift', 'SAC', 0, 20_000, 10.0)
-    record('lift', 'MAPLE', 0, 20_000, 1.0, model='Intel Xeon')     # another CPU's: not counted
-    grid.write_record(tmp_path / 'results' / 'table1' / 'lift' / 'superseded' / 'MAPLE-seed1.json',
+    record('lift', 'MAPLE', 0, 20_000, 1.0, cpu={'model': 'Intel Xeon', 'flags': ['avx2']})  # another CPU's
+    record('lift', 'MAPLE', 1, 20_000, 2.0, cpu={**amd, 'flags': ['avx2', 'fma', 'avx512_bf16']})  # its model's
+    grid.write_record(tmp_path / 'results' / 'table1' / 'lift' / 'superseded' / 'MAPLE-seed2.json',
                       {'variant': 'MAPLE', 'env_steps': {'total': 20_000}, 'wall_minutes': 1.0,
-                       'cpu': {'model': 'AMD EPYC'}})                 # set aside: not counted
-    known = estimate.rates(tmp_path, 'AMD EPYC')
+                       'cpu': amd})                                   # set aside: not counted
+    known, basis = estimate.rates(tmp_path, amd)
     assert known == {'ERLAP': pytest.approx(80_000 / 120), 'SAC': 2_000}
+    assert basis == "this CPU's records"
+    elsewhere, basis = estimate.rates(tmp_path, {'model': 'AMD EPYC', 'flags': ['avx2']})   # a CPU with none
+    assert elsewhere['MAPLE'] == pytest.approx(40_000 / 3) and elsewhere['SAC'] == 2_000
+    assert basis.startswith('the records of other CPUs')
     assert estimate.estimate_minutes('ERLAP', 40_000, known) == pytest.approx(60)
     assert estimate.estimate_minutes('MAPLE', 40_000, known) == pytest.approx(60)     # the primitives library's rate
     assert estimate.estimate_minutes('TD3', 40_000, known) == pytest.approx(20)       # the flat one's

@@ -81,6 +81,7 @@ def test_learner_publishes_serves_instantiation_and_resumes_exactly(launch, ros,
                                                          type=0)).error_code == Response.BAD_STATE
 
     assert wait_exit(learner, 300) == 0, learner.log()[-3000:]
+    stopped_at = time.monotonic()
     first = load_checkpoint(run)['counters']
     assert first['rl_steps'] >= 400
     wait_for(lambda: len(experience) >= first['rl_steps'] and len(sequences) >= first['episodes'], 120,
@@ -100,15 +101,21 @@ def test_learner_publishes_serves_instantiation_and_resumes_exactly(launch, ros,
     assert np.allclose(np.reshape(s.start_states, (-1, 12)), states)
     assert stats and stats[-1].rl_steps > 0 and stats[-1].sources == ['rl', 'p_s', 'p_d']
 
-    # resume: counters continue from the checkpoint, the episode log is appended
+    # resume after a pause: counters continue from the checkpoint, the episode log is appended, and its
+    # wall clock leaves the pause out (it counts training time: steps to 90 % are timed by it)
+    time.sleep(10)
+    pause = time.monotonic() - stopped_at
     learner = start_learner(launch, run, '-p', 'total_rl_steps:=600', '-p', 'resume:=true')
     assert wait_exit(learner, 300) == 0, learner.log()[-3000:]
     assert f'resumed at {first["rl_steps"]} steps / {first["episodes"]} episodes' in learner.log()
     second = load_checkpoint(run)['counters']
     assert second['rl_steps'] >= 600 and second['episodes'] > first['episodes']
     with open(run / 'episodes.csv') as f:
-        episodes = [int(row['episode']) for row in csv.DictReader(f)]
-    assert episodes == list(range(1, second['episodes'] + 1))
+        rows = list(csv.DictReader(f))
+    assert [int(row['episode']) for row in rows] == list(range(1, second['episodes'] + 1))
+    wall = [float(row['wall_s']) for row in rows]
+    assert wall == sorted(wall)
+    assert wall[first['episodes']] - wall[first['episodes'] - 1] < pause    # one episode's time, not the pause's
     # the resumed learner's transitions all arrive (its writer keeps them for a reader that matches
     # late), none twice, and no episode id was reused
     wait_for(lambda: len(experience) >= second['rl_steps'] and len(sequences) >= second['episodes'], 120,

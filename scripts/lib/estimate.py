@@ -1,5 +1,5 @@
 """How long the grid's cells still to run should take: each variant's rate of total env steps per wall
-minute over the committed records made on this CPU's model, applied to what each cell has left."""
+minute over the committed records made on this CPU, applied to what each cell has left."""
 
 from __future__ import annotations
 
@@ -10,17 +10,21 @@ from compare import VARIANTS
 from results import read_episodes, read_json, resumes, total_env_steps
 
 
-def rates(root: Path, model: str) -> dict[str, float]:
-    """Total env steps per wall minute of each variant over its committed records (both tables) whose runs went
-    on a CPU of ``model``; the grid ran most of them two at a time."""
+def rates(root: Path, cpu: dict) -> tuple[dict[str, float], str]:
+    """Total env steps per wall minute of each variant over its committed records (both tables), and whose
+    records they are. Records made on ``cpu`` (a CpuInfo.record(): model and flags, since two CPUs of one
+    model name can differ 2x in the learner's update) come first; where there is none, every CPU's. The grid
+    ran most of them two at a time."""
+    records = [read_json(path) for path in sorted((root / 'results').glob('table*/*/*.json'))]  # not superseded/
+    records = [r for r in records if r.get('wall_minutes')]
+    mine = [r for r in records if r.get('cpu') == cpu]
     steps, minutes = {}, {}
-    for path in sorted((root / 'results').glob('table*/*/*.json')):       # superseded/ lies one level deeper
-        record = read_json(path)
-        if (record.get('cpu') or {}).get('model') == model and record.get('wall_minutes'):
-            variant = record['variant']
-            steps[variant] = steps.get(variant, 0) + record['env_steps']['total']
-            minutes[variant] = minutes.get(variant, 0.0) + record['wall_minutes']
-    return {v: steps[v] / minutes[v] for v in steps}
+    for record in mine or records:
+        variant = record['variant']
+        steps[variant] = steps.get(variant, 0) + record['env_steps']['total']
+        minutes[variant] = minutes.get(variant, 0.0) + record['wall_minutes']
+    basis = "this CPU's records" if mine else 'the records of other CPUs (none was made on this one)'
+    return {v: steps[v] / minutes[v] for v in steps}, basis
 
 
 def estimate_minutes(variant: str, budget: int, known: dict[str, float]) -> float | None:
@@ -41,9 +45,9 @@ def resumed_steps(run: Path) -> int:
 
 
 def plan(spec: dict, todo: list[tuple[str, str, int]], known: dict[str, float], jobs: int,
-         started: dict | None = None) -> list[str]:
+         started: dict | None = None, basis: str = "this CPU's records") -> list[str]:
     """A line per cell to run with its budget and estimated wall time, and the total. ``started`` gives the
-    env steps a resuming cell already holds; its estimate covers the rest."""
+    env steps a resuming cell already holds; its estimate covers the rest. ``basis`` says whose rates."""
     lines, total, unknown = [], 0.0, 0
     for task, variant, seed in todo:
         budget = spec['tasks'][task][1]
@@ -55,5 +59,5 @@ def plan(spec: dict, todo: list[tuple[str, str, int]], known: dict[str, float], 
                      + (f', ~{minutes:.0f} min' if minutes is not None else ''))
     if todo:
         lines.append(f'about {total / 60:.1f} h of runs, {total / 60 / max(jobs, 1):.1f} h at {jobs} at once, at the '
-                     "rates of this CPU's records" + (f'; {unknown} of the cells with no rate yet' if unknown else ''))
+                     f'rates of {basis}' + (f'; {unknown} of the cells with no rate yet' if unknown else ''))
     return lines

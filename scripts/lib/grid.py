@@ -8,12 +8,12 @@ Every (task, variant, seed) cell is a ``scripts/train`` run in runs/<table>/<tas
 that finished leaves results/<table>/<task>/<variant>-seed<k>.json (evaluation, curves, env steps counted by
 source, steps to 90 %, wall time, commit, CPU) and no bag or checkpoint; every 5 minutes the command says
 where each running cell stands. Before it starts, it lists the cells to run with the wall time each should
-take at the rates of this CPU's records. Cells that resume go first, then the largest budgets. A cell with a
-record is done; one stopped part way resumes from its checkpoint; the command can be stopped at any
-moment (Ctrl-C or SIGTERM) and run again. A record or a run made with other learner params than grid.yaml
-now lays over its task is superseded: it moves to a superseded/ folder beside it (the rendered table lists
-it apart) and the cell runs again. So is a record of another budget; a finished run of a smaller budget
-then continues from its checkpoint.
+take at the rates of this CPU's records (of other CPUs' where it has none). Cells that resume go first, then
+the largest budgets. A cell with a record is done; one stopped part way resumes from its checkpoint; the
+command can be stopped at any moment (Ctrl-C or SIGTERM) and run again. A record or a run made with other
+learner params than grid.yaml now lays over its task is superseded: it moves to a superseded/ folder beside
+it (the rendered table lists it apart) and the cell runs again. So is a record of another budget; a finished
+run of a smaller budget then continues from its checkpoint.
 """
 
 from __future__ import annotations
@@ -338,7 +338,8 @@ def main(argv=None) -> int:
     print(f'{args.table}: {len(chosen) - len(todo)} of {len(chosen)} cells done; {len(todo)} to run '
           f'({cpu_info().describe()})', flush=True)
     started = {c: resumed_steps(run_path(args.table, *c)) for c in todo}
-    print('\n'.join(plan(spec, todo, rates(ROOT, cpu_info().model), args.jobs, started)), flush=True)
+    known, basis = rates(ROOT, cpu_info().record())
+    print('\n'.join(plan(spec, todo, known, args.jobs, started, basis)), flush=True)
     if args.dry_run or not todo:
         render(args.table, spec, ROOT)
         return 0

@@ -1,7 +1,8 @@
 """episodes.csv, one row per RL episode of a run: written by the learner node, read by the run's scripts.
 
 rl_steps: the learner's RL primitives by the episode's end; evolver_steps: the evolver's transitions D
-holds by then (env steps of either source). Runs before the step counters were named apart called the
+holds by then (env steps of either source); wall_s: seconds of training by then, a pause between a stop
+and its resume left out. Runs before the step counters were named apart called the
 rl_steps column env_steps, and had no evolver_steps.
 """
 

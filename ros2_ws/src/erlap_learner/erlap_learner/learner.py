@@ -122,7 +122,6 @@ class Learner:
         self.update_budget = 0.0
         self.last_update = None
         self.success_in_buffer = False    # a successful transition has entered D (set as they enter; on resume from D)
-        self.started_at = time.time()     # wall clock of the run's start (kept across resumes)
 
     # -- acting -------------------------------------------------------------------------------------
     def choose(self, obs: np.ndarray) -> tuple[int, np.ndarray]:
@@ -245,7 +244,7 @@ class Learner:
                              'episodes': c.episodes, 'updates': c.updates,
                              'external_transitions': c.external_transitions,
                              'recent_success': list(c.recent_success), 'recent_return': list(c.recent_return)},
-                'update_budget': self.update_budget, 'started_at': self.started_at,
+                'update_budget': self.update_budget,
                 'rng': checkpoint.rng_state(self.rng),
             }
             if include_buffer:
@@ -277,7 +276,6 @@ class Learner:
             c.recent_success.clear(), c.recent_success.extend(saved['recent_success'])
             c.recent_return.clear(), c.recent_return.extend(saved['recent_return'])
             self.update_budget = state['update_budget']
-            self.started_at = state.get('started_at', self.started_at)
             checkpoint.set_rng_state(state['rng'], self.rng)
             if 'buffer' in state:
                 self.buffer.load_state_dict(state['buffer'])

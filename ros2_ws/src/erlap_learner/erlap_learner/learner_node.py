@@ -90,6 +90,7 @@ class LearnerNode(Node):
         self.learner: Learner | None = None
         self.stop = threading.Event()
         self.early: list[Transition] = []     # evolver transitions that arrive before the task spec
+        self.wall_origin = time.time()        # episodes.csv's wall_s counts from here (moved on a resume)
 
     # -- callbacks (executor thread) ------------------------------------------------------------------
     def on_transition(self, msg: Transition) -> None:
@@ -130,7 +131,7 @@ class LearnerNode(Node):
         c = self.learner.counters
         self.episode_log.writerow([c.episodes, c.rl_steps, c.external_transitions, c.low_level_steps,
                                    f'{record.fitness:.6g}', int(record.success), len(record.primitives),
-                                   f'{time.time() - self.learner.started_at:.2f}'])
+                                   f'{time.time() - self.wall_origin:.2f}'])
 
     def connect(self) -> None:
         """Wait for the sim, read the task spec, build (or resume) the learner."""
@@ -176,7 +177,8 @@ class LearnerNode(Node):
 
     def open_episode_log(self):
         """episodes.csv, continued after a resume: rows of episodes after the checkpoint are dropped (those
-        episodes run again), so every episode number appears once."""
+        episodes run again), so every episode number appears once, and its wall clock goes on from the last
+        kept row, so a pause between a stop and its resume is not counted as training time."""
         path, c = self.run_dir / 'episodes.csv', self.learner.counters
         kept = []
         if c.episodes > 0:
@@ -186,6 +188,8 @@ class LearnerNode(Node):
                 redone = int(rows[-1]['rl_steps']) - c.rl_steps
                 self.get_logger().warn(f'{len(rows) - len(kept)} episodes ({redone} RL steps) ran after the checkpoint '
                                        'and are redone')
+        trained_s = float(kept[-1].get('wall_s') or 0) if kept else 0.0
+        self.wall_origin = time.time() - trained_s
         log_file = open(path, 'w', newline='', buffering=1)
         self.episode_log = csv.writer(log_file)
         self.episode_log.writerow(COLUMNS)

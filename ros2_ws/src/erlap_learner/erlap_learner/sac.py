@@ -40,8 +40,8 @@ def resolve_precision(requested: str, cpu: CpuInfo | None = None) -> tuple[str, 
     """The update's compute precision for ``requested`` ('auto', 'float32' or 'bfloat16') and why.
 
     'auto' takes bfloat16 only where the CPU runs bfloat16 products natively: with AMX-BF16 it is ~2x the
-    float32 update, on an AVX2-only CPU ~15x slower (BENCHMARKS.md, "Learner update"). An explicit
-    choice is kept whatever the CPU."""
+    float32 update, with AVX512-BF16 alone (an AMD EPYC of family 25) 1.9x, on an AVX2-only CPU ~15x slower
+    (BENCHMARKS.md, "Learner update"). An explicit choice is kept whatever the CPU."""
     if requested not in PRECISIONS:
         raise ValueError(f'unknown update_precision {requested!r}; use {", ".join(PRECISIONS)}')
     if requested != 'auto':

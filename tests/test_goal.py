@@ -30,6 +30,24 @@ def test_the_section_judges_every_task_of_each_goal_variant_and_the_average():
     assert goal.section({k: v for k, v in spec.items() if k != 'goal'}, records) == []
 
 
+def test_the_section_says_how_the_failed_episodes_of_each_seed_below_the_floor_ended():
+    spec = {'tasks': {'lift': ['LIF', 20_000], 'cleanup': ['CUP', 100_000]}, 'paper': {'ERLAP': [100.0, 97.5]},
+            'goal': {'variants': ['ERLAP'], 'seeds': 3, 'every_seed': 95}}
+    failed = {'episodes': 9, 'ended': {'lost': 2, 'cap': 7, 'executor': 0}, 'return_quartiles': [0.5, 0.5, 0.52],
+              'primitives_mean': 6.8}
+    records = [{'task': 'cleanup', 'variant': 'ERLAP', 'seed': 1,
+                'evaluation': {'episodes': 100, 'success_rate': 0.91, 'failed': failed}},
+               {'task': 'cleanup', 'variant': 'ERLAP', 'seed': 0,       # above the floor: not listed
+                'evaluation': {'episodes': 100, 'success_rate': 0.97, 'failed': {**failed, 'episodes': 3}}},
+               {'task': 'lift', 'variant': 'ERLAP', 'seed': 2,          # an older record: nothing to say
+                'evaluation': {'episodes': 100, 'success_rate': 0.5}}]
+    lines = goal.section(spec, records)
+    assert lines[-1] == ('- cleanup ERLAP seed 1: 9 of 100 evaluation episodes failed (2 with an object off the '
+                         "table, 7 at the cap L); their returns' quartiles 0.50 / 0.50 / 0.52, 6.8 primitives on "
+                         'average.')
+    assert sum(line.startswith('- ') for line in lines) == 1
+
+
 def test_both_tables_declare_a_goal_whose_variants_they_run():
     for spec in render_table.load_grid().values():
         assert set(spec['goal']['variants']) <= set(spec['variants'])

@@ -180,5 +180,8 @@ def test_a_policy_evaluates_alike_in_the_embedded_core_and_through_a_sim_node(la
     embedded, driver = evaluations['embedded'], evaluations['driver']
     assert driver['driver'] == '/' and embedded['driver'] == 'embedded' and driver['episodes'] == 6
     for a, b in zip(embedded['rows'], driver['rows']):
-        assert (a['seed'], a['success'], a['primitives']) == (b['seed'], b['success'], b['primitives'])
+        assert (a['seed'], a['success'], a['primitives'], a['ended']) == \
+            (b['seed'], b['success'], b['primitives'], b['ended'])
         assert float(a['ret']) == pytest.approx(float(b['ret']), abs=1e-4)
+    failed = [row for row in embedded['rows'] if row['success'] == 'False']
+    assert embedded['failed']['episodes'] == len(failed) == sum(embedded['failed']['ended'].values())

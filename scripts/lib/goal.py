@@ -55,7 +55,26 @@ def section(spec: dict, records: list[dict]) -> list[str]:
             cells.append(verdict(rates, seeds, floor, target) if rates else 'open (no seed yet)')
             means += [float(np.mean([x for _, x in rates]))] if rates else []
         lines.append(f'| {variant} | ' + ' | '.join(cells) + f' | {average_verdict(goal, means, len(tasks))} |')
-    return lines
+    return lines + failures(records, goal, tasks)
+
+
+def failures(records: list[dict], goal: dict, tasks: list[str]) -> list[str]:
+    """How the failed evaluation episodes of each seed below the floor ended, where its record says (records
+    made before evaluation.json counted them do not): what a miss is made of."""
+    below = [r for r in records if r['variant'] in goal['variants'] and r['task'] in tasks
+             and 100 * r['evaluation']['success_rate'] < goal['every_seed'] and r['evaluation'].get('failed')]
+    lines = []
+    for r in sorted(below, key=lambda r: (tasks.index(r['task']), r['variant'], r['seed'])):
+        failed = r['evaluation']['failed']
+        ended = ', '.join(f'{n} {ENDED[how]}' for how, n in failed['ended'].items() if n)
+        quartiles = ' / '.join(f'{q:.2f}' for q in failed['return_quartiles'])
+        lines.append(f"- {r['task']} {r['variant']} seed {r['seed']}: {failed['episodes']} of "
+                     f"{r['evaluation']['episodes']} evaluation episodes failed ({ended}); their returns' "
+                     f"quartiles {quartiles}, {failed['primitives_mean']:.1f} primitives on average.")
+    return ['', 'How the failed evaluation episodes of the seeds below the floor ended:', '', *lines] if lines else []
+
+
+ENDED = {'lost': 'with an object off the table', 'cap': 'at the cap L', 'executor': 'with the executor failing'}
 
 
 def average_verdict(goal: dict, means: list[float], tasks: int) -> str:

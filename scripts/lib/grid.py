@@ -98,7 +98,8 @@ def build_record(run: Path, table: str, spec: dict, task: str, variant: str, see
     return {
         'table': table, 'task': task, 'reward_mode': spec['reward_mode'], 'variant': variant, 'seed': seed,
         'budget_env_steps': spec['tasks'][task][1],
-        'evaluation': {k: evaluation.get(k) for k in ('episodes', 'success_rate', 'return_mean', 'return_std')},
+        'evaluation': {k: evaluation.get(k) for k in ('episodes', 'success_rate', 'return_mean', 'return_std',
+                                                     'primitives_mean', 'failed') if k in evaluation},
         'env_steps': {**by_source, 'total': sum(by_source.values())},       # counted in the bag
         'offspring_by_operator': audit.get('offspring_by_operator', {}),   # offspring, and those that reached the goal
         'to_90': reached and {'total_env_steps': reached.get('total_env_steps'), 'rl_steps': reached['rl_steps'],

@@ -125,6 +125,7 @@ class EpisodeRecord:
     fitness: float = 0.0
     success: bool = False
     execution_length: int = 0
+    terminal: bool = False     # it ended by itself: the goal reached or an object lost (not at the cap L)
     failure: str = ''          # why the executor stopped answering or refused a primitive, if it did
     final_state: np.ndarray | None = None      # the observation after the last primitive
 
@@ -166,6 +167,7 @@ def roll_out(env: PrimitiveEnvironment, choose: Choose, emit: Callable[[Experien
         record.fitness += out.reward        # Algorithm 1 line 12
         record.execution_length += out.execution_length
         record.success = record.success or out.success
+        record.terminal = out.terminal
         if on_step is not None:
             on_step(out)
         obs = out.observation

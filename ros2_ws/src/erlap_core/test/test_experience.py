@@ -1,5 +1,7 @@
 """Unit tests of roll_out, the one episode loop of the learner and the evolver (no ROS)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from erlap_core.experience import CAP_EXCEEDED, ActionSpace, EnvInfo, StepOutcome, roll_out
@@ -42,13 +44,14 @@ def test_every_transition_is_emitted_once_with_its_final_flags():
     assert [(e.terminal, e.truncated) for e in emitted] == [(False, False), (False, False), (True, False)]
     assert [float(s[0]) for s in record.states] == [0, 1, 2]          # the state each primitive started from
     assert record.success and record.fitness == pytest.approx(0.3) and record.execution_length == 30
+    assert record.terminal
     assert {e.source for e in emitted} == {'p_s'} and record.seed == 7
 
 
 def test_an_episode_the_chooser_ends_is_closed_by_a_truncated_last_transition():
     record, emitted = run(CountingEnv(), primitives=2)
     assert [(e.terminal, e.truncated) for e in emitted] == [(False, False), (False, True)]
-    assert not record.failure and not record.success
+    assert not record.failure and not record.success and not record.terminal
 
 
 def test_a_refused_primitive_sets_the_failure_and_keeps_what_ran():
@@ -59,7 +62,17 @@ def test_a_refused_primitive_sets_the_failure_and_keeps_what_ran():
 
 def test_the_cap_ends_the_episode_without_a_failure():
     record, emitted = run(CountingEnv(cap_at=4))
-    assert not record.failure and len(emitted) == 4 and emitted[-1].truncated
+    assert not record.failure and len(emitted) == 4 and emitted[-1].truncated and not record.terminal
+
+
+def test_an_object_lost_ends_the_episode_terminal_without_success():
+    class Lost(CountingEnv):
+        def step(self, *args, **kwargs):
+            out = super().step(*args, **kwargs)
+            return replace(out, terminal=True) if self.n == 2 else out
+    record, emitted = run(Lost())
+    assert record.terminal and not record.success and not record.failure
+    assert len(emitted) == 2 and emitted[-1].terminal and not emitted[-1].truncated
 
 
 def test_a_lost_executor_is_a_failure():

@@ -1,9 +1,10 @@
 """Evaluate a checkpoint: N episodes of the deterministic policy (argmax type, mean parameters).
 
     python -m erlap_learner.evaluate runs/x/checkpoints/learner.pt --episodes 100 --out runs/x
-writes evaluation.json (success rate, returns) and evaluation.csv (one row per episode). Episodes run
-on seeds unseen in training (from 1,000,000 on), in the embedded MuJoCo core by default, or through any
-node that serves the sim's interfaces (``--driver /my_arm``: a sim node or a real arm's driver).
+writes evaluation.json (success rate, returns, how the failed episodes ended) and evaluation.csv (one row
+per episode). Episodes run on seeds unseen in training (from 1,000,000 on), in the embedded MuJoCo core
+by default, or through any node that serves the sim's interfaces (``--driver /my_arm``: a sim node or a
+real arm's driver).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from .learner import evaluate, load_agent
+from .learner import ENDINGS, evaluate, load_agent
 
 
 def summarize(episodes, meta: dict) -> dict:
@@ -27,7 +28,18 @@ def summarize(episodes, meta: dict) -> dict:
     return {'task': meta['task'], 'reward_mode': meta['reward_mode'], 'library': meta['library'],
             'episodes': len(episodes), 'success_rate': float(np.mean([e.success for e in episodes])),
             'return_mean': float(returns.mean()), 'return_std': float(returns.std()),
-            'primitives_mean': float(np.mean([e.primitives for e in episodes]))}
+            'primitives_mean': float(np.mean([e.primitives for e in episodes])),
+            'failed': failed(episodes)}
+
+
+def failed(episodes) -> dict:
+    """What the failed episodes are made of: how each ended (an object lost, the cap L, the executor) and
+    the quartiles of their returns, where a dense reward's stage shows how far they got."""
+    missed = [e for e in episodes if not e.success]
+    ended = {how: sum(e.ended == how for e in missed) for how in ENDINGS if how != 'goal'}
+    quartiles = np.quantile([e.ret for e in missed], (0.25, 0.5, 0.75)).round(3).tolist() if missed else []
+    return {'episodes': len(missed), 'ended': ended, 'return_quartiles': quartiles,
+            'primitives_mean': float(np.mean([e.primitives for e in missed])) if missed else None}
 
 
 @contextmanager
@@ -97,9 +109,12 @@ def main(argv=None) -> int:
         writer = csv.DictWriter(f, fieldnames=list(asdict(episodes[0])))
         writer.writeheader()
         writer.writerows(asdict(e) for e in episodes)
+    misses = summary['failed']
+    ended = ', '.join(f'{n} {how}' for how, n in misses['ended'].items() if n)
     print(f'{meta["task"]} ({meta["reward_mode"]}): success {100 * summary["success_rate"]:.1f}% over '
-          f'{len(episodes)} episodes, return {summary["return_mean"]:.3f} ± {summary["return_std"]:.3f} '
-          f'-> {out / "evaluation.json"}')
+          f'{len(episodes)} episodes, return {summary["return_mean"]:.3f} ± {summary["return_std"]:.3f}'
+          + (f'; {misses["episodes"]} failed ({ended})' if misses['episodes'] else '')
+          + f' -> {out / "evaluation.json"}')
     return 0
 
 

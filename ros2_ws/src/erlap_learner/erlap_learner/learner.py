@@ -304,6 +304,9 @@ def load_agent(path: str, program: str) -> tuple[dict, Agent, EnvInfo]:
         raise SystemExit(f'{program}: cannot read {path}: {err}') from None
 
 
+ENDINGS = ('goal', 'lost', 'cap', 'executor')    # how an episode ends: what a missed evaluation is made of
+
+
 @dataclass
 class EvaluationEpisode:
     seed: int
@@ -311,6 +314,15 @@ class EvaluationEpisode:
     ret: float
     primitives: int
     execution_length: int
+    ended: str = 'goal'      # one of ENDINGS: the goal; an object off the table; the cap L; the executor failed
+
+
+def how_it_ended(record: EpisodeRecord) -> str:
+    if record.failure:
+        return 'executor'
+    if record.success:
+        return 'goal'
+    return 'lost' if record.terminal else 'cap'
 
 
 def evaluate(agent: Agent, env: PrimitiveEnvironment, episodes: int = 100, first_seed: int = 10**6,
@@ -325,7 +337,8 @@ def evaluate(agent: Agent, env: PrimitiveEnvironment, episodes: int = 100, first
     results = []
     for seed in range(first_seed, first_seed + episodes):
         r = roll_out(env, choose, lambda e: None, f'eval-{seed}', seed, SOURCE_EVALUATION)
-        results.append(EvaluationEpisode(seed, r.success, r.fitness, len(r.primitives), r.execution_length))
+        results.append(EvaluationEpisode(seed, r.success, r.fitness, len(r.primitives), r.execution_length,
+                                         how_it_ended(r)))
     return results
 
 

@@ -3,6 +3,7 @@
 import csv
 import json
 import shutil
+import time
 from pathlib import Path
 
 import estimate
@@ -143,7 +144,7 @@ def test_a_cell_made_with_other_learner_params_is_superseded_and_runs_again(tmp_
     out = capsys.readouterr().out
     assert '1 of 3 cells done; 2 to run' in out and 'record made with other learner params, to be set aside' in out
     assert grid.record_path('table1', 'stack', 'ERLAP', 0).is_file()     # a dry run moves nothing
-    monkeypatch.setattr(grid, 'run_grid', lambda *a: None)
+    monkeypatch.setattr(grid, 'run_grid', lambda *a, **k: None)
     assert grid.main(['table1', '--tasks', 'stack', '--variants', 'ERLAP']) == 0
     assert not grid.record_path('table1', 'stack', 'ERLAP', 0).is_file()
     assert (tmp_path / 'results' / 'table1' / 'stack' / 'superseded' / 'ERLAP-seed0.json').is_file()
@@ -171,7 +172,7 @@ def test_a_raised_budget_continues_finished_runs_from_their_checkpoints(tmp_path
             grid.write_record(grid.record_path('table1', 'lift', 'ERLAP', seed),
                               record | {'budget_env_steps': budget // 2 if seed == 0 else budget})
     started = []
-    monkeypatch.setattr(grid, 'run_grid', lambda table, spec, todo, jobs, domain: started.extend(todo))
+    monkeypatch.setattr(grid, 'run_grid', lambda table, spec, todo, jobs, domain, **_: started.extend(todo))
     assert grid.main(['table1', '--tasks', 'lift', '--variants', 'ERLAP', '--seeds', '0,1,2']) == 0
     out = capsys.readouterr().out
     assert f'seed 0: record of a {budget // 2:,}-step budget' in out and f'continued to {steps:,}' in out
@@ -225,6 +226,24 @@ def test_the_grid_says_where_each_running_cell_stands(tmp_path, grid_root, monke
     assert f'lift ERLAP seed 0, 0 min: 75 of {budget:,} env steps' in out and 'training success 100%' in out
     assert 'lift ERLAP seed 0: failed (exit 1)' in err
     assert not list((tmp_path / 'results').glob('table1/*/*.json'))      # a failed run leaves no record
+
+
+def test_with_a_deadline_the_grid_starts_only_the_cells_that_fit_before_it(tmp_path, grid_root, monkeypatch, capsys):
+    import sys
+    ran = []
+    monkeypatch.setattr(grid, 'train_command', lambda run, spec, task, variant, seed, resume: ran.append(
+        (task, variant, seed)) or [sys.executable, '-c', 'import sys; sys.exit(1)'])
+    spec = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')['table1']
+    long, short, unknown = ('stack', 'ERLAP', 0), ('lift', 'ERLAP', 0), ('lift', 'TD3', 0)
+    now = time.monotonic()
+    assert grid.next_cell([long, short], {long: 90.0, short: 20.0}, now + 30 * 60, now) == short
+    assert grid.next_cell([long, short], {long: 90.0, short: 20.0}, None, now) == long     # no deadline
+    assert grid.next_cell([long, unknown], {long: 90.0, unknown: None}, now + 60 * 60, now) is None
+    todo = [long, short, unknown]
+    grid.run_grid('table1', spec, todo, jobs=2, base_domain=90, minutes={long: 90.0, short: 20.0, unknown: None},
+                  deadline=time.monotonic() + 30 * 60)
+    assert ran == [short] and todo == [long, unknown]
+    assert 'no cell left fits in the time given: 2 remain' in capsys.readouterr().out
 
 
 def test_resumed_cells_run_first_then_the_largest_budgets(tmp_path, grid_root, capsys):

@@ -2,6 +2,7 @@
 
   scripts/reproduce table1 [--jobs 2] [--tasks lift,stack] [--variants ERLAP,MAPLE] [--seeds 0,1] [--dry-run]
   scripts/reproduce table1 --render         # docs/table1.md and its figures from results/table1/ alone
+  scripts/reproduce table1 --within 150     # only the cells whose estimate ends within 150 minutes
 
 The grid (tasks with their budgets, variants with their seeds, the paper's figures) is results/grid.yaml.
 Every (task, variant, seed) cell is a ``scripts/train`` run in runs/<table>/<task>/<variant>-seed<k>; one
@@ -31,7 +32,7 @@ from pathlib import Path
 import numpy as np
 from compare import VARIANTS, finished, prepare
 from erlap_core.cpu import cpu_info
-from estimate import plan, rates, resumed_steps
+from estimate import estimate_minutes, plan, rates, resumed_steps
 from render_table import learner_params_of, load_grid, render
 
 from results import read_episodes, read_json, resumes, time_to_success, total_env_steps
@@ -274,15 +275,25 @@ def end_cell(table: str, spec: dict, cell: tuple[str, str, int], returncode: int
         print(f'== {task} {variant} seed {seed}: failed (exit {returncode}); see its log', file=sys.stderr, flush=True)
 
 
+def next_cell(todo: list, minutes: dict, deadline: float | None, now: float):
+    """The first cell to run that fits before ``deadline`` (monotonic s) at its estimated ``minutes``; any
+    first cell without a deadline; None where none fits (a cell with no estimate never does)."""
+    if deadline is None:
+        return todo[0] if todo else None
+    return next((c for c in todo if minutes.get(c) is not None and now + 60 * minutes[c] <= deadline), None)
+
+
 def run_grid(table: str, spec: dict, todo: list[tuple[str, str, int]], jobs: int, base_domain: int,
-             report_every: float = 300.0) -> None:
+             report_every: float = 300.0, minutes: dict | None = None, deadline: float | None = None) -> None:
     """Run the cells ``jobs`` at a time on ROS domains of their own; write each record as its run finishes;
-    say where each running cell stands every ``report_every`` s."""
+    say where each running cell stands every ``report_every`` s. With a ``deadline``, start only cells whose
+    estimated ``minutes`` end before it, and stop when no cell left fits."""
     free, running, reported = list(range(base_domain, base_domain + jobs)), {}, time.monotonic()
     try:
-        while todo or running:
-            while todo and free:
-                cell, domain = todo.pop(0), free.pop(0)
+        while running or next_cell(todo, minutes or {}, deadline, time.monotonic()):
+            while free and (cell := next_cell(todo, minutes or {}, deadline, time.monotonic())):
+                todo.remove(cell)
+                domain = free.pop(0)
                 running[start_cell(table, spec, cell, domain)] = (cell, domain, time.monotonic())
             time.sleep(2.0)
             for proc, (cell, domain, t0) in list(running.items()):
@@ -304,6 +315,9 @@ def run_grid(table: str, spec: dict, todo: list[tuple[str, str, int]], jobs: int
         for proc in running:
             proc.wait()
         raise
+    if todo:
+        print(f'== no cell left fits in the time given: {len(todo)} remain, the same command without --within '
+              'runs them', flush=True)
 
 
 def main(argv=None) -> int:
@@ -313,6 +327,8 @@ def main(argv=None) -> int:
     parser.add_argument('--tasks', help='comma-separated; default: every task of the table')
     parser.add_argument('--variants', help='comma-separated; default: every variant of the table')
     parser.add_argument('--seeds', help="comma-separated, of those the table gives a variant; default: all")
+    parser.add_argument('--within', type=float, metavar='MINUTES',
+                        help="start only cells whose estimate (this CPU's records) ends within MINUTES from now")
     parser.add_argument('--dry-run', action='store_true', help='say which cells would run, and run none')
     parser.add_argument('--render', action='store_true', help='only render docs/<table>.md from the records')
     args = parser.parse_args(argv)
@@ -341,12 +357,14 @@ def main(argv=None) -> int:
     started = {c: resumed_steps(run_path(args.table, *c)) for c in todo}
     known, basis = rates(ROOT, cpu_info().record())
     print('\n'.join(plan(spec, todo, known, args.jobs, started, basis)), flush=True)
+    minutes = {c: estimate_minutes(c[1], max(spec['tasks'][c[0]][1] - started[c], 0), known) for c in todo}
     if args.dry_run or not todo:
         render(args.table, spec, ROOT)
         return 0
     signal.signal(signal.SIGTERM, stop_on_sigterm)
     try:
-        run_grid(args.table, spec, todo, args.jobs, int(os.environ.get('ROS_DOMAIN_ID', '0')))
+        run_grid(args.table, spec, todo, args.jobs, int(os.environ.get('ROS_DOMAIN_ID', '0')), minutes=minutes,
+                 deadline=None if args.within is None else time.monotonic() + 60 * args.within)
     except KeyboardInterrupt:
         return 130
     return 0

@@ -239,6 +239,9 @@ def test_with_a_deadline_the_grid_starts_only_the_cells_that_fit_before_it(tmp_p
     assert grid.next_cell([long, short], {long: 90.0, short: 20.0}, now + 30 * 60, now) == short
     assert grid.next_cell([long, short], {long: 90.0, short: 20.0}, None, now) == long     # no deadline
     assert grid.next_cell([long, unknown], {long: 90.0, unknown: None}, now + 60 * 60, now) is None
+    forecast = {long: 90.0, short: 20.0, ('pick_place', 'ERLAP', 0): 45.0, unknown: None}
+    assert grid.schedule(list(forecast), forecast, jobs=2, within=100) == [long, short, ('pick_place', 'ERLAP', 0)]
+    assert grid.schedule(list(forecast), forecast, jobs=1, within=100) == [long]
     todo = [long, short, unknown]
     grid.run_grid('table1', spec, todo, jobs=2, base_domain=90, minutes={long: 90.0, short: 20.0, unknown: None},
                   deadline=time.monotonic() + 30 * 60)

@@ -283,6 +283,18 @@ def next_cell(todo: list, minutes: dict, deadline: float | None, now: float):
     return next((c for c in todo if minutes.get(c) is not None and now + 60 * minutes[c] <= deadline), None)
 
 
+def schedule(todo: list, minutes: dict, jobs: int, within: float) -> list:
+    """The cells that --within ``within`` minutes would start, as ``run_grid`` picks them, if every run took
+    its estimate: the dry run's forecast."""
+    slots, left, chosen = [0.0] * max(jobs, 1), list(todo), []
+    while (cell := next_cell(left, minutes, 60 * within, 60 * min(slots))) is not None:
+        k = slots.index(min(slots))
+        left.remove(cell)
+        chosen.append(cell)
+        slots[k] += minutes[cell]
+    return chosen
+
+
 def run_grid(table: str, spec: dict, todo: list[tuple[str, str, int]], jobs: int, base_domain: int,
              report_every: float = 300.0, minutes: dict | None = None, deadline: float | None = None) -> None:
     """Run the cells ``jobs`` at a time on ROS domains of their own; write each record as its run finishes;
@@ -358,6 +370,10 @@ def main(argv=None) -> int:
     known, basis = rates(ROOT, cpu_info().record())
     print('\n'.join(plan(spec, todo, known, args.jobs, started, basis)), flush=True)
     minutes = {c: estimate_minutes(c[1], max(spec['tasks'][c[0]][1] - started[c], 0), known) for c in todo}
+    if args.within is not None:
+        fit = schedule(todo, minutes, args.jobs, args.within)
+        print(f'within {args.within:g} min, {len(fit)} of {len(todo)} cells would start'
+              + (': ' + ', '.join(f'{t} {v} seed {k}' for t, v, k in fit) if fit else ''), flush=True)
     if args.dry_run or not todo:
         render(args.table, spec, ROOT)
         return 0

@@ -1,6 +1,6 @@
 """Learning probe: the learner alone on the embedded sim (no ROS, no evolver), evaluated as it trains.
 
-  scripts/bench learning [--task reach] [--library primitives] [--cap 150] [--seed 1] [--rl-steps 6000]
+  scripts/bench learning [--task reach] [--library primitives] [--cap L] [--seed 1] [--rl-steps 6000]
                          [--every 1000] [--sac '{"hidden": [128, 128], "batch_size": 128}']
                          [--learner '{"warmup_steps": 200, "algorithm": "td3"}'] [--td3 '{"policy_delay": 2}']
 
@@ -20,7 +20,7 @@ from collections import deque
 import numpy as np
 import torch
 from erlap_core.cpu import machine_line
-from erlap_core.experience import MAX_EXECUTION_LENGTH
+from erlap_core.experience import TASK_CAP
 from erlap_learner.learner import Learner, LearnerConfig, evaluate
 from erlap_learner.sac import SACConfig
 from erlap_learner.td3 import TD3Config
@@ -33,8 +33,8 @@ def main() -> None:
     parser.add_argument('--task', default='reach')
     parser.add_argument('--reward-mode', default='dense')
     parser.add_argument('--library', default='primitives', help='primitives | atomic (flat)')
-    parser.add_argument('--cap', type=int, default=MAX_EXECUTION_LENGTH,
-                        help='cap L on the execution length per episode')
+    parser.add_argument('--cap', type=int, default=TASK_CAP,
+                        help="cap L on the execution length per episode (default: the task's own)")
     parser.add_argument('--seed', type=int, default=1)
     parser.add_argument('--rl-steps', type=int, default=6000, help='RL primitives')
     parser.add_argument('--every', type=int, default=1000, help='primitives between evaluations')
@@ -54,8 +54,8 @@ def main() -> None:
     types = env.info.space.types
     recent_types: deque[int] = deque(maxlen=1000)
     learner.on_experience = lambda e: recent_types.append(types.index(e.ptype))
-    print(f'{args.task} ({args.reward_mode}, {args.library}), L {args.cap}, seed {args.seed}, sac {args.sac}, '
-          f'learner {args.learner}, td3 {args.td3}')
+    print(f'{args.task} ({args.reward_mode}, {args.library}), L {env.info.max_execution_length}, seed {args.seed}, '
+          f'sac {args.sac}, learner {args.learner}, td3 {args.td3}')
     t0, next_report = time.monotonic(), args.every
     while not learner.done():
         learner.run_episode(env)

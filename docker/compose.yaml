@@ -22,7 +22,7 @@ services:
     command: [scripts/run_node, erlap_evolver, evolver_node, --ros-args, --params-file, ros2_ws/src/erlap_evolver/config/evolver.yaml, -p, task:=lift, -p, reward_mode:=dense, -p, library:=primitives, -p, sim_namespace:=/sim1, -p, state_path:=runs/compose/populations.json, -p, seed:=0]
   sim1:
     <<: *erlap
-    command: [scripts/run_node, erlap_sim, sim_node, --ros-args, --params-file, ros2_ws/src/erlap_sim/config/sim.yaml, -p, task:=lift, -p, reward_mode:=dense, -p, library:=primitives, -p, max_execution_length:=150, -r, __ns:=/sim1]
+    command: [scripts/run_node, erlap_sim, sim_node, --ros-args, --params-file, ros2_ws/src/erlap_sim/config/sim.yaml, -p, task:=lift, -p, reward_mode:=dense, -p, library:=primitives, -p, max_execution_length:=0, -r, __ns:=/sim1]
   recorder:
     <<: *erlap
     command: [scripts/run_node, erlap_recorder, recorder, --ros-args, -p, bag_path:=runs/compose/bag]

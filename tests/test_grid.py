@@ -142,7 +142,8 @@ def test_a_cell_made_with_other_learner_params_is_superseded_and_runs_again(tmp_
                       grid.build_record(tmp_path / 'other', 'table1', spec, 'stack', 'ERLAP', 2))
     assert grid.main(['table1', '--tasks', 'stack', '--variants', 'ERLAP', '--dry-run']) == 0
     out = capsys.readouterr().out
-    assert '1 of 3 cells done; 2 to run' in out and 'record made with other learner params, to be set aside' in out
+    assert '1 of 3 cells done; 2 to run' in out
+    assert 'record made with other learner params or cap L, to be set aside' in out
     assert grid.record_path('table1', 'stack', 'ERLAP', 0).is_file()     # a dry run moves nothing
     monkeypatch.setattr(grid, 'run_grid', lambda *a, **k: None)
     assert grid.main(['table1', '--tasks', 'stack', '--variants', 'ERLAP']) == 0

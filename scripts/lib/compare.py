@@ -28,7 +28,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from erlap_core.experience import MAX_EXECUTION_LENGTH
+from erlap_core.experience import TASK_CAP
 
 from results import read_json, resumes
 
@@ -67,7 +67,8 @@ def main(argv=None) -> int:
     parser.add_argument('--seeds', type=int, default=3, help='seeds per variant: --first-seed, +1, ...')
     parser.add_argument('--first-seed', type=int, default=0)
     parser.add_argument('--variants', default=','.join(VARIANTS))
-    parser.add_argument('--max-length', type=int, default=MAX_EXECUTION_LENGTH, help='cap L on the execution length')
+    parser.add_argument('--max-length', type=int, default=TASK_CAP,
+                        help="cap L on the execution length (default: the task's own)")
     parser.add_argument('--eval-episodes', type=int, default=100)
     parser.add_argument('--learner-params', action='append', default=[], metavar='YAML',
                         help='params file laid over the learner defaults in every run (see scripts/train)')

@@ -13,7 +13,7 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from erlap_core.experience import MAX_EXECUTION_LENGTH
+from erlap_core.experience import TASK_CAP
 
 ROOT = Path(__file__).resolve().parents[2]
 CONFIG = Path('ros2_ws/src')          # params files, relative to the repository root (the image's WORKDIR)
@@ -73,7 +73,7 @@ def recorder(bag: str | Path, **params) -> NodeSpec:
 
 def training(run: Path | str, task: str = 'lift', reward_mode: str = 'dense', library: str = 'primitives',
              rl_steps: int = 0, seed: int = 0, with_evolver: bool = True, sims: int = 2,
-             max_length: int = MAX_EXECUTION_LENGTH, replay_mode: str = 'uniform', resume: bool = False,
+             max_length: int = TASK_CAP, replay_mode: str = 'uniform', resume: bool = False,
              learner_params=(), evolver_params=()) -> list[NodeSpec]:
     """The nodes of one training run, in the order they stop: the learner first (its final checkpoint needs
     nothing from the others), the recorder last (after everyone's final messages). The evolver gets a sim

@@ -32,8 +32,9 @@ from pathlib import Path
 import numpy as np
 from compare import VARIANTS, finished, prepare
 from erlap_core.cpu import cpu_info
+from erlap_sim.tasks import TASKS
 from estimate import estimate_minutes, plan, rates, resumed_steps
-from render_table import learner_params_of, load_grid, render
+from render_table import cap_of, learner_params_of, load_grid, render
 
 from results import read_episodes, read_json, resumes, time_to_success, total_env_steps
 
@@ -98,7 +99,7 @@ def build_record(run: Path, table: str, spec: dict, task: str, variant: str, see
     by_source = audit.get('by_source', {})
     return {
         'table': table, 'task': task, 'reward_mode': spec['reward_mode'], 'variant': variant, 'seed': seed,
-        'budget_env_steps': spec['tasks'][task][1],
+        'budget_env_steps': spec['tasks'][task][1], 'max_execution_length': cap_of(config),
         'evaluation': {k: evaluation.get(k) for k in ('episodes', 'success_rate', 'return_mean', 'return_std',
                                                      'primitives_mean', 'failed') if k in evaluation},
         'env_steps': {**by_source, 'total': sum(by_source.values())},       # counted in the bag
@@ -159,8 +160,10 @@ def run_path(table: str, task: str, variant: str, seed: int) -> Path:
 
 
 def current(made_with: dict, spec: dict, task: str) -> bool:
-    """A record or a run config that exists and was made with the learner params grid.yaml lays over its task."""
-    return bool(made_with) and learner_params_of(made_with) == settings(spec, task)
+    """A record or a run config that exists and was made with the learner params grid.yaml lays over its task,
+    and with the task's cap L."""
+    return (bool(made_with) and learner_params_of(made_with) == settings(spec, task)
+            and cap_of(made_with) == TASKS[task].max_execution_length)
 
 
 def done(record: dict, spec: dict, task: str) -> bool:
@@ -179,7 +182,7 @@ def supersede_stale(table: str, spec: dict, cell: tuple[str, str, int], dry_run:
     record, run = record_path(table, *cell), run_path(table, *cell)
     for path, made_with, what in ((record, record, 'record'), (run, run / 'config.json', 'run')):
         if made_with.is_file() and not current(read_json(made_with), spec, task):
-            print(f'  {task} {variant} seed {seed}: {what} made with other learner params, '
+            print(f'  {task} {variant} seed {seed}: {what} made with other learner params or cap L, '
                   f'{"to be " if dry_run else ""}set aside in superseded/', flush=True)
             if not dry_run:
                 supersede(path)

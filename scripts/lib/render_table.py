@@ -16,6 +16,7 @@ import goal
 import numpy as np
 import yaml
 from compare import COLORS
+from erlap_core.experience import MAX_EXECUTION_LENGTH
 from erlap_evolver.operators import KINDS as MUTATION_KINDS
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -28,6 +29,11 @@ DEFAULTS_NOW = {'absorbing_success.yaml': 0.13}
 def learner_params_of(made_with: dict) -> list[str]:
     """The names of the params files a record or a run config was made with, besides the defaults."""
     return [Path(p).name for p in made_with.get('learner_params') or [] if Path(p).name not in DEFAULTS_NOW]
+
+
+def cap_of(made_with: dict) -> int:
+    """The cap L a record or a run config was made with (those from before they named it: 150, the only one)."""
+    return made_with.get('max_execution_length') or made_with.get('max_length') or MAX_EXECUTION_LENGTH
 
 
 def success_reward_of(record: dict) -> float:
@@ -252,11 +258,11 @@ def cells_section(table: str, tasks: list[str], records: list[dict], root: Path)
     lines += [cell_line(r) for r in sorted(records, key=lambda r: (order.get(r['task'], 99), r['variant'], r['seed']))]
     superseded = [json.loads(p.read_text()) for p in sorted((root / 'results' / table).glob('*/superseded/*.json'))]
     if superseded:
-        lines += ['', '## Superseded cells', '', 'Made with other learner params or another budget than the task '
-                  'has now, so outside the tables above; kept as what those settings gave.', '',
-                  head + ' learner params | budget |', '|---' * 12 + '|']
+        lines += ['', '## Superseded cells', '', 'Made with other learner params, another budget or another cap L '
+                  'than the task has now, so outside the tables above; kept as what those settings gave.', '',
+                  head + ' learner params | budget | cap L |', '|---' * 13 + '|']
         lines += [cell_line(r)[:-1] + f"| {', '.join(learner_params_of(r) or ['defaults'])} | "
-                  f"{r.get('budget_env_steps', 0):,} |" for r in superseded]
+                  f"{r.get('budget_env_steps', 0):,} | {cap_of(r)} |" for r in superseded]
     return lines
 
 

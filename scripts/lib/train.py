@@ -21,9 +21,10 @@ from pathlib import Path
 
 import graph
 from erlap_core.cpu import cpu_info
-from erlap_core.experience import LTL_GUIDANCE, MAX_EXECUTION_LENGTH
+from erlap_core.experience import LTL_GUIDANCE, TASK_CAP
 from erlap_evolver.frames import GENE_FRAMES
 from erlap_evolver.population import RANKS
+from erlap_sim.tasks import TASKS
 
 from results import (
     git_commit,
@@ -157,7 +158,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument('--rank', choices=RANKS,
                         help="what P_s keeps: the fittest (the paper's), success rate first, or the fittest with ties "
                              "broken by novelty")
-    parser.add_argument('--max-length', type=int, default=MAX_EXECUTION_LENGTH, help='cap L on the execution length')
+    parser.add_argument('--max-length', type=int, default=TASK_CAP,
+                        help="cap L on the execution length (default: the task's own)")
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--no-evolver', action='store_true', help='evolution off: the MAPLE-like baseline')
     parser.add_argument('--replay-mode', default='uniform', help='uniform | per (MAPLE+PER)')
@@ -177,6 +179,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     args = parser.parse_args(argv)
     if args.ltl and not args.reward_mode.endswith(LTL_GUIDANCE):
         args.reward_mode += LTL_GUIDANCE
+    if args.max_length == TASK_CAP and args.task in TASKS:     # config.json names the cap the run had
+        args.max_length = TASKS[args.task].max_execution_length
     return args
 
 

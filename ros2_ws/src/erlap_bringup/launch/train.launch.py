@@ -69,7 +69,7 @@ def generate_launch_description():
                      'task': argument('task', str),
                      'reward_mode': argument('reward_mode', str),
                      'library': argument('library', str),
-                     'max_execution_length': 150,
+                     'max_execution_length': 0,
                  }]),
         Node(package='erlap_sim', executable='sim_node', namespace='/sim2',
              output='screen', respawn=True, respawn_delay=2.0, parameters=[
@@ -78,7 +78,7 @@ def generate_launch_description():
                      'task': argument('task', str),
                      'reward_mode': argument('reward_mode', str),
                      'library': argument('library', str),
-                     'max_execution_length': 150,
+                     'max_execution_length': 0,
                  }]),
         Node(package='erlap_recorder', executable='recorder', namespace='',
              output='screen', respawn=True, respawn_delay=2.0, parameters=[

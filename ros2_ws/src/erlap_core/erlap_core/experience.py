@@ -20,6 +20,7 @@ SOURCE_EVALUATION = 'eval'     # evaluation episodes: their transitions are neve
 CAP_EXCEEDED = PrimitiveResult.CAP_EXCEEDED                     # the episode ended; nothing moved
 LTL_GUIDANCE = '+ltl'       # a reward mode with this suffix adds TRAPs' LTL guidance (erlap_sim/ltl.py)
 MAX_EXECUTION_LENGTH = 150  # the cap L on an episode's summed execution lengths (MAPLE's horizon), by default
+TASK_CAP = 0                # as a cap L requested of a sim: the task's own (Task.max_execution_length)
 EXECUTION_MARK = '#'       # an evolver execution's episode id: <individual id>#<execution number>
 
 

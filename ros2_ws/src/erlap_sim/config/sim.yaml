@@ -4,7 +4,7 @@
     task: lift                  # default task of sessions whose ResetEpisode names none
     reward_mode: dense          # dense | sparse
     library: primitives         # primitives (reach, grasp, release, open, micro_move) | atomic (flat SAC)
-    max_execution_length: 150   # cap L on the sum of execution lengths per episode
+    max_execution_length: 0     # cap L on the sum of execution lengths per episode; 0 = the task's own
     seed: 0                     # first placement seed of each session (sessions are offset from it)
     max_sessions: 16
     workspace_low: [0.0]        # [x, y, z] in m to override the task's workspace; [0.0] keeps it

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Callable
 
-from erlap_core.experience import MAX_EXECUTION_LENGTH, EnvInfo, EpisodeRecord, StepOutcome, roll_out
+from erlap_core.experience import TASK_CAP, EnvInfo, EpisodeRecord, StepOutcome, roll_out
 from erlap_core.messages import info_from_spec
 
 from .env import EnvConfig, Policy, PrimitiveEnv, PrimitiveError
@@ -18,7 +18,7 @@ class EmbeddedEnv:
     """One episode stream of a task in this process; a negative reset seed takes the next placement."""
 
     def __init__(self, task: str = 'lift', reward_mode: str = 'dense', library: str = 'primitives',
-                 max_execution_length: int = MAX_EXECUTION_LENGTH, env: PrimitiveEnv | None = None):
+                 max_execution_length: int = TASK_CAP, env: PrimitiveEnv | None = None):
         self.env = env or PrimitiveEnv(EnvConfig(task=task, reward_mode=reward_mode, library=library,
                                                  max_execution_length=max_execution_length))
         self.spec = self.env.spec

@@ -9,14 +9,14 @@ the cumulative execution length past L is dropped, as MAPLE does).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import IntEnum
 from importlib import resources
 from typing import Callable, Iterable
 
 import mujoco
 import numpy as np
-from erlap_core.experience import LTL_GUIDANCE, MAX_EXECUTION_LENGTH, StepOutcome
+from erlap_core.experience import LTL_GUIDANCE, TASK_CAP, StepOutcome
 
 from . import primitives as prim
 from .controller import FINGER_OPEN, HOME_QPOS, ArmController
@@ -82,7 +82,7 @@ class EnvConfig:
     task: str = 'lift'
     reward_mode: str = 'dense'
     library: str = 'primitives'
-    max_execution_length: int = MAX_EXECUTION_LENGTH
+    max_execution_length: int = TASK_CAP        # the cap L; TASK_CAP (0): the task's own
     primitive: prim.PrimitiveConfig = field(default_factory=prim.PrimitiveConfig)
     workspace: prim.Workspace | None = None     # None: the task's own workspace
     home_noise: float = 0.02                    # rad of uniform noise on the initial joint angles
@@ -123,8 +123,11 @@ class PrimitiveEnv:
                                  f'unknown primitive library {config.library!r}; use {" or ".join(prim.LIBRARIES)}')
         if base_mode == 'dense' and not task_cls.dense:
             raise PrimitiveError(ErrorCode.BAD_REQUEST, f'task {config.task!r} has only a sparse reward')
-        if config.max_execution_length < 1:
-            raise PrimitiveError(ErrorCode.BAD_REQUEST, 'the cap L must be at least 1')
+        if config.max_execution_length < 0:
+            raise PrimitiveError(ErrorCode.BAD_REQUEST, f'the cap L must be at least 1 (or {TASK_CAP}: the '
+                                 f"task's own), not {config.max_execution_length}")
+        if config.max_execution_length == TASK_CAP:
+            config = replace(config, max_execution_length=task_cls.max_execution_length)
         self.config = config
         self.model = mujoco.MjModel.from_xml_path(scene_path(task_cls.scene))
         self.data = mujoco.MjData(self.model)

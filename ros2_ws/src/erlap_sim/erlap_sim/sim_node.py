@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import rclpy
-from erlap_core.experience import MAX_EXECUTION_LENGTH, StepOutcome
+from erlap_core.experience import TASK_CAP, StepOutcome
 from erlap_msgs.action import ExecutePrimitive
 from erlap_msgs.msg import ObservationField, PrimitiveResult, PrimitiveSpec, SceneElement, TaskSpec
 from erlap_msgs.srv import ResetEpisode, StepPrimitive
@@ -41,7 +41,7 @@ SIM_NODE_PARAMETERS = {
     'task': 'lift',                    # default task of sessions whose ResetEpisode names none
     'reward_mode': 'dense',            # dense | sparse
     'library': 'primitives',           # primitives | atomic
-    'max_execution_length': MAX_EXECUTION_LENGTH,   # cap L
+    'max_execution_length': TASK_CAP,  # cap L; 0 = the task's own (150 but for cleanup)
     'seed': 0,                         # first placement seed of each session
     'max_sessions': 16,
     'workspace_low': [0.0],            # [x, y, z]; [0.0] = the task's own

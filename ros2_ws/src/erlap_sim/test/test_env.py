@@ -32,6 +32,25 @@ def test_oracle_solves_task_in_at_least_90_percent_of_50_seeds(task):
 
 
 @pytest.mark.parametrize('task', sorted(TASKS))
+def test_every_task_s_cap_leaves_its_oracle_three_primitives_to_spare(task):
+    """The learner cannot see how much of L is left: at no slack one wasted primitive is a failure (cleanup at
+    L = 150 plateaued near 70 % training success with its oracle at 140)."""
+    env = PrimitiveEnv(task=task, reward_mode=reward_mode(task))
+    assert env.config.max_execution_length == TASKS[task].max_execution_length
+    longest = max(spec.execution_length for spec in env.library.values())
+    used = max(oracle_episode(env, seed).execution_length for seed in range(5))
+    assert used + 3 * longest <= env.config.max_execution_length, f'{task}: oracle used {used}'
+
+
+def test_a_session_may_ask_for_another_cap_but_not_a_negative_one():
+    assert PrimitiveEnv(task='cleanup').config.max_execution_length == 210
+    assert PrimitiveEnv(task='cleanup', max_execution_length=150).config.max_execution_length == 150
+    assert PrimitiveEnv(task='lift').spec.max_execution_length == 150
+    with pytest.raises(PrimitiveError, match="the cap L must be at least 1"):
+        PrimitiveEnv(task='lift', max_execution_length=-5)
+
+
+@pytest.mark.parametrize('task', sorted(TASKS))
 def test_random_primitives_rarely_succeed(task):
     env = PrimitiveEnv(task=task, reward_mode=reward_mode(task))
     rng = np.random.default_rng(123)

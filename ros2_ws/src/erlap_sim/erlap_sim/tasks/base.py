@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Iterator
 
 import mujoco
 import numpy as np
+from erlap_core.experience import MAX_EXECUTION_LENGTH
 from erlap_core.geometry import GOAL, OBJECT, quat_yaw
 
 from .. import primitives as prim
@@ -89,6 +90,10 @@ class Task:
     sparse = True            # has a sparse variant
     dense = True             # has a dense variant
     extra_layout: tuple[tuple[str, int, str], ...] = ()   # (name, size, unit) of extra_observation
+    # The cap L on an episode's summed execution lengths, unless a session asks for another. MAPLE's 150 (it
+    # gives its long wipe task 300); a task whose oracle leaves fewer than 3 primitives to spare at 150 sets
+    # more, since the learner cannot see how much of L is left (test_env: every oracle leaves 3).
+    max_execution_length = MAX_EXECUTION_LENGTH
     # Per-primitive value of the goal state after a success, for the learner (TaskSpec.success_reward).
     # 0: a success is plain terminal. A task whose dense reward pays 0.8 or more for holding the object short
     # of the goal sets ABSORBING_SUCCESS_REWARD. An episode ends on success and is paid the share of L still

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from erlap_core.experience import MAX_EXECUTION_LENGTH
 
 from ..primitives import Workspace
 from .base import (
@@ -33,7 +34,12 @@ class Cleanup(Task):
     name, scene, objects = 'cleanup', 'cleanup.xml', ('cube_a', 'cube_b')
     elements = (movable('cube_a', QUARTER_TURN), movable('cube_b', QUARTER_TURN), place('bin', 'bin_pos'))
     workspace = Workspace(low=(-0.15, -0.25, 0.8), high=(0.15, 0.25, 1.05))
-    success_reward = ABSORBING_SUCCESS_REWARD    # its dense reward pays for holding short of the goal
+    # Two pick-and-place trips: the oracle's grasp, reach, release, reach, grasp, reach, release use 140 of
+    # MAPLE's 150 control steps, no primitive to spare (the other tasks' oracles use 40-80). At 150, 7 of the
+    # 9 failed evaluation episodes of a run at 91 % ended with one cube in the bin (BENCHMARKS.md, "Cleanup's cap L").
+    max_execution_length = 210                   # the oracle's 7 primitives and 3 to spare
+    # its dense reward pays for holding short of the goal; the goal's per-primitive value is a share of L
+    success_reward = round(ABSORBING_SUCCESS_REWARD * MAX_EXECUTION_LENGTH / max_execution_length, 3)
     half = 0.02
     extra_layout = (('bin_pos', 3, 'm'),)
     formula = 'F(carried_a & F in_bin_a) & F(carried_b & F in_bin_b) & F goal'

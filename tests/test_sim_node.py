@@ -30,6 +30,22 @@ def test_error_codes_mirror_the_message_constants():
         assert getattr(PrimitiveResult, code.name) == code.value
 
 
+def test_a_task_s_own_cap_resolves_before_a_session_s_env_is_compared():
+    """A session keeps its env while a reset asks for the same config: cleanup's own cap L (210) must not
+    make every reset rebuild it."""
+    import rclpy
+    from erlap_sim.sim_node import SimNode
+    rclpy.init()
+    try:
+        node = SimNode()
+        config = node._config(ResetEpisode.Request(session='learner', task='cleanup'))
+        assert config.max_execution_length == 210
+        assert node.make_env(config).config == config
+        node.destroy_node()
+    finally:
+        rclpy.shutdown()
+
+
 def test_reset_and_execute_round_trip_across_processes(sim, ros):
     node, reset, step, action = sim
     response = ros.call(reset, reset_request())

@@ -128,6 +128,8 @@ class SimNode(Node):
         low, high = list(self._param('workspace_low')), list(self._param('workspace_high'))
         config.workspace = (prim.Workspace(tuple(low), tuple(high), task.workspace.yaw)
                             if len(low) == 3 and len(high) == 3 else task.workspace)
+        if config.max_execution_length == TASK_CAP:      # resolved here, so a session's env compares equal
+            config.max_execution_length = task.max_execution_length
         return config
 
     def _on_reset(self, request: ResetEpisode.Request, response: ResetEpisode.Response):

@@ -12,9 +12,9 @@ where each running cell stands. Before it starts, it lists the cells to run with
 take at the rates of this CPU's records (of other CPUs' where it has none). Cells that resume go first, then
 the largest budgets. A cell with a record is done; one stopped part way resumes from its checkpoint; the
 command can be stopped at any moment (Ctrl-C or SIGTERM) and run again. A record or a run made with other
-learner params than grid.yaml now lays over its task is superseded: it moves to a superseded/ folder beside
-it (the rendered table lists it apart) and the cell runs again. So is a record of another budget; a finished
-run of a smaller budget then continues from its checkpoint.
+learner params than grid.yaml now lays over its task, or with another cap L than the task's, is superseded:
+it moves to a superseded/ folder beside it (the rendered table lists it apart) and the cell runs again. So
+is a record of another budget; a finished run of a smaller budget then continues from its checkpoint.
 """
 
 from __future__ import annotations

@@ -59,8 +59,7 @@ def mean_std(values: list[float], digits: int = 1, unit: str = '') -> str:
 def success_row(variant: str, spec: dict, records: list[dict]) -> str:
     cells, means = [], []
     for task in spec['tasks']:
-        rates = [100 * r['evaluation']['success_rate'] for r in records
-                 if r['task'] == task and r['variant'] == variant]
+        rates = [x for _, x in goal.rates_of(records, task, variant)]
         cells.append(f'{mean_std(rates)} ({len(rates)})' if rates else '—')
         if rates:
             means.append(float(np.mean(rates)))
@@ -134,8 +133,7 @@ def summary_table(grid: dict, root: Path = ROOT) -> list[str]:
         for k, (task, (_, budget)) in enumerate(spec['tasks'].items()):
             cells = []
             for variant in SUMMARY_VARIANTS:
-                rates = [100 * r['evaluation']['success_rate'] for r in records
-                         if r['task'] == task and r['variant'] == variant]
+                rates = [x for _, x in goal.rates_of(records, task, variant)]
                 cells.append(f'{np.mean(rates):.0f} ({len(rates)})' if rates else
                              ('—' if variant in spec['variants'] else ''))
             lines.append(f"| [{task}](docs/{table}.md) | {spec['reward_mode']} | {budget:,} | " + ' | '.join(cells)

@@ -24,6 +24,7 @@ from erlap_core.cpu import cpu_info
 from erlap_core.experience import LTL_GUIDANCE, TASK_CAP
 from erlap_evolver.frames import GENE_FRAMES
 from erlap_evolver.population import RANKS
+from erlap_sim.env import resolve_cap
 from erlap_sim.tasks import TASKS
 
 from results import (
@@ -179,8 +180,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     args = parser.parse_args(argv)
     if args.ltl and not args.reward_mode.endswith(LTL_GUIDANCE):
         args.reward_mode += LTL_GUIDANCE
-    if args.max_length == TASK_CAP and args.task in TASKS:     # config.json names the cap the run had
-        args.max_length = TASKS[args.task].max_execution_length
+    if args.task in TASKS:         # config.json names the cap the run had (an unknown task: the sim says so)
+        args.max_length = resolve_cap(args.task, args.max_length)
     return args
 
 

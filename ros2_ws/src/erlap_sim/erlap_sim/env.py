@@ -102,6 +102,11 @@ def task_class(name: str) -> type[Task]:
     return TASKS[name]
 
 
+def resolve_cap(task: str, requested: int) -> int:
+    """The cap L a session of ``task`` runs with: ``requested``, or the task's own where it asks TASK_CAP."""
+    return task_class(task).max_execution_length if requested == TASK_CAP else requested
+
+
 def scene_path(scene: str) -> str:
     return str(resources.files('erlap_sim') / 'assets' / scene)
 
@@ -126,8 +131,7 @@ class PrimitiveEnv:
         if config.max_execution_length < 0:
             raise PrimitiveError(ErrorCode.BAD_REQUEST, f'the cap L must be at least 1 (or {TASK_CAP}: the '
                                  f"task's own), not {config.max_execution_length}")
-        if config.max_execution_length == TASK_CAP:
-            config = replace(config, max_execution_length=task_cls.max_execution_length)
+        config = replace(config, max_execution_length=resolve_cap(config.task, config.max_execution_length))
         self.config = config
         self.model = mujoco.MjModel.from_xml_path(scene_path(task_cls.scene))
         self.data = mujoco.MjData(self.model)

@@ -33,7 +33,7 @@ from sensor_msgs.msg import JointState
 
 from . import primitives as prim
 from .controller import ARM_JOINTS, FINGER_JOINTS
-from .env import EnvConfig, ErrorCode, PrimitiveEnv, PrimitiveError, task_class
+from .env import EnvConfig, ErrorCode, PrimitiveEnv, PrimitiveError, resolve_cap, task_class
 from .tasks import TASKS
 
 # The node's parameters and defaults, as config/sim.yaml states them (tested)
@@ -128,8 +128,8 @@ class SimNode(Node):
         low, high = list(self._param('workspace_low')), list(self._param('workspace_high'))
         config.workspace = (prim.Workspace(tuple(low), tuple(high), task.workspace.yaw)
                             if len(low) == 3 and len(high) == 3 else task.workspace)
-        if config.max_execution_length == TASK_CAP:      # resolved here, so a session's env compares equal
-            config.max_execution_length = task.max_execution_length
+        # resolved here, so a session's env compares equal to the next reset's config
+        config.max_execution_length = resolve_cap(config.task, config.max_execution_length)
         return config
 
     def _on_reset(self, request: ResetEpisode.Request, response: ResetEpisode.Response):

@@ -25,6 +25,7 @@ import sys
 from collections import Counter, defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 from erlap_core.experience import SOURCE_RL, SOURCES, sequence_of
 from erlap_msgs.msg import Primitive
@@ -36,31 +37,43 @@ TYPE_NAMES = {Primitive.REACH: 'reach', Primitive.GRASP: 'grasp', Primitive.RELE
               Primitive.MICRO_MOVE: 'micro_move', Primitive.ATOMIC: 'atomic'}
 
 
+class Run(NamedTuple):
+    """One episode of a sequence: the transitions recorded when it ended, whether it reached the goal, who
+    ran it, its return (under a dense reward, the fitness the populations rank it by) and its primitives."""
+    at: int
+    success: bool
+    source: str
+    ret: float
+    primitives: int
+
+
 @dataclass
 class SequenceTally:
     """The episodes of one primitive sequence: an RL episode's and its executions from P_s / P_d, or an
-    offspring's executions. ``runs`` holds (transitions recorded when it ended, success, source) per episode."""
-    runs: list[tuple[int, bool, str]] = field(default_factory=list)
+    offspring's executions, in the order they ended."""
+    runs: list[Run] = field(default_factory=list)
 
     @property
     def found_by(self) -> str:
         """The source of its first episode."""
-        return self.runs[0][2]
+        return self.runs[0].source
 
     @property
     def rl_success(self) -> bool:
         """Its first episode was an RL episode that reached the goal."""
-        return self.found_by == SOURCE_RL and self.runs[0][1]
+        return self.found_by == SOURCE_RL and self.runs[0].success
 
     @property
     def successes(self) -> int:
-        return sum(ok for _, ok, _ in self.runs)
+        return sum(r.success for r in self.runs)
 
     def row(self, name: str) -> dict:
         again = self.runs[1:]
-        return {'sequence': name, 'found_by': self.found_by, 'first_at': self.runs[0][0], 'episodes': len(self.runs),
+        first = next(r for r in self.runs if r.success)
+        return {'sequence': name, 'found_by': self.found_by, 'first_at': self.runs[0].at, 'episodes': len(self.runs),
                 'successes': self.successes, 'runs_after_first': len(again),
-                'successes_after_first': sum(ok for _, ok, _ in again)}
+                'successes_after_first': sum(r.success for r in again),
+                'first_success_return': round(first.ret, 4), 'first_success_primitives': first.primitives}
 
 
 class ExperienceAudit:
@@ -70,6 +83,7 @@ class ExperienceAudit:
         self.by_source = Counter()
         self.successful = Counter()            # per source, transitions of successful episodes
         self.open = defaultdict(Counter)       # episode id -> transitions per source, until its end
+        self.open_return = defaultdict(float)  # episode id -> reward summed so far
         self.rows: list[dict] = []
         self.type_window = Counter()
         self.type_rows: list[dict] = []
@@ -83,15 +97,16 @@ class ExperienceAudit:
         self.transitions += 1
         self.by_source[msg.source] += 1
         self.open[msg.episode_id][msg.source] += 1
+        self.open_return[msg.episode_id] += msg.reward
         self.type_window[TYPE_NAMES.get(msg.primitive.type, str(msg.primitive.type))] += 1
         if msg.terminal or msg.truncated:
-            counts = self.open.pop(msg.episode_id)
+            counts, ret = self.open.pop(msg.episode_id), self.open_return.pop(msg.episode_id)
             if msg.success:
                 self.successful.update(counts)
                 if self.first_success is None:
                     self.first_success = {'env_steps': self.transitions, 'source': msg.source}
             tally = self.sequences.setdefault(sequence_of(msg.episode_id), SequenceTally())
-            tally.runs.append((self.transitions, bool(msg.success), msg.source))
+            tally.runs.append(Run(self.transitions, bool(msg.success), msg.source, ret, sum(counts.values())))
         if self.transitions % self.every == 0:
             self.sample()
 
@@ -118,9 +133,12 @@ class ExperienceAudit:
     def success_summary(self) -> dict:
         rows = self.success_rows()
         found_by_rl = [r for r in rows if self.sequences[r['sequence']].rl_success]
+        # an RL success that never ran again was not kept by P_s (or left it before it was sampled): under
+        # a dense reward, a success late in the horizon L can score less than sequences that hold short of it
         return {'successful_sequences': len(rows), 'rl_successes': len(found_by_rl),
                 'rl_success_reruns': sum(r['runs_after_first'] for r in found_by_rl),
-                'rl_success_rerun_successes': sum(r['successes_after_first'] for r in found_by_rl)}
+                'rl_success_rerun_successes': sum(r['successes_after_first'] for r in found_by_rl),
+                'rl_successes_never_rerun': sum(r['runs_after_first'] == 0 for r in found_by_rl)}
 
     def sequence(self, msg) -> None:
         self.fitness_rows.append({'transitions': self.transitions, 'episode': msg.id, 'origin': msg.origin,
@@ -220,10 +238,10 @@ def plot_successes(audit: ExperienceAudit, out: Path, plt, most: int = 40) -> No
     colors = dict(zip(SOURCES, ('tab:blue', 'tab:green', 'tab:orange')))
     for y, row in enumerate(rows):
         runs = audit.sequences[row['sequence']].runs
-        failed = [t for t, ok, _ in runs if not ok]
+        failed = [r.at for r in runs if not r.success]
         ax.scatter(failed, [y] * len(failed), marker='|', color='0.6', s=30)
-        for t, _, source in (r for r in runs if r[1]):
-            ax.scatter([t], [y], marker='o', s=18, color=colors.get(source, 'black'))
+        for r in (r for r in runs if r.success):
+            ax.scatter([r.at], [y], marker='o', s=18, color=colors.get(r.source, 'black'))
     for source, color in colors.items():
         ax.scatter([], [], marker='o', s=18, color=color, label=f'success ({source})')
     ax.scatter([], [], marker='|', color='0.6', label='failure')
@@ -274,7 +292,8 @@ def main(argv=None) -> int:
     first = audit.first_success
     print('  first success: ' + (f'{first["env_steps"]:,} transitions in, from {first["source"]}' if first else 'none'))
     print(f'  {s["successful_sequences"]} sequences reached the goal, {s["rl_successes"]} of them first in an RL '
-          f'episode; those ran {s["rl_success_reruns"]} times more and succeeded {s["rl_success_rerun_successes"]}')
+          f'episode; those ran {s["rl_success_reruns"]} times more and succeeded {s["rl_success_rerun_successes"]}; '
+          f'{s["rl_successes_never_rerun"]} of them never ran again')
     if audit.operators:
         print('  offspring that reached the goal, per operator: ' + ', '.join(
             f'{o} {c["reached_goal"]}/{c["offspring"]}' for o, c in sorted(audit.operators.items())))

@@ -6,11 +6,12 @@ from erlap_msgs.msg import Primitive
 from erlap_recorder.audit import ExperienceAudit
 
 
-def episode(audit: ExperienceAudit, episode_id: str, source: str, success: bool, length: int = 2) -> None:
+def episode(audit: ExperienceAudit, episode_id: str, source: str, success: bool, length: int = 2,
+            reward: float = 0.25) -> None:
     for step in range(length):
         last = step == length - 1
         audit.transition(SimpleNamespace(episode_id=episode_id, source=source, primitive=Primitive(type=0),
-                                         terminal=last and success, truncated=last and not success,
+                                         reward=reward, terminal=last and success, truncated=last and not success,
                                          success=last and success))
 
 
@@ -25,12 +26,25 @@ def test_a_sequence_is_followed_from_the_rl_episode_through_its_executions():
     assert set(rows) == {'rl-0-7', 'pd-3'}                   # the failed RL episode reached no goal
     assert [r['sequence'] for r in audit.success_rows()] == ['rl-0-7', 'pd-3']    # in the order first run
     assert rows['rl-0-7'] == {'sequence': 'rl-0-7', 'found_by': 'rl', 'first_at': 2, 'episodes': 3, 'successes': 2,
-                              'runs_after_first': 2, 'successes_after_first': 1}
+                              'runs_after_first': 2, 'successes_after_first': 1,
+                              'first_success_return': 0.5, 'first_success_primitives': 2}
     assert rows['pd-3']['found_by'] == 'p_d' and rows['pd-3']['first_at'] == 9
+    assert rows['pd-3']['first_success_return'] == 0.75 and rows['pd-3']['first_success_primitives'] == 3
     assert audit.success_summary() == {'successful_sequences': 2, 'rl_successes': 1, 'rl_success_reruns': 2,
-                                       'rl_success_rerun_successes': 1}
+                                       'rl_success_rerun_successes': 1, 'rl_successes_never_rerun': 0}
     assert audit.successful == {'rl': 2, 'p_s': 2, 'p_d': 3}
     assert audit.first_success == {'env_steps': 2, 'source': 'rl'}     # the transitions recorded when it ended
+
+
+def test_an_rl_success_the_populations_never_ran_again_is_counted_with_its_return():
+    audit = ExperienceAudit(every=1000)
+    episode(audit, 'rl-0-1', 'rl', True, length=7, reward=0.06)     # a success late in L: a low return
+    episode(audit, 'rl-0-2', 'rl', True, length=3, reward=0.29)
+    episode(audit, 'rl-0-2#1', 'p_s', True, length=3, reward=0.29)
+    assert audit.success_summary()['rl_successes_never_rerun'] == 1
+    rows = {r['sequence']: r for r in audit.success_rows()}
+    assert rows['rl-0-1']['first_success_return'] == 0.42 and rows['rl-0-1']['first_success_primitives'] == 7
+    assert rows['rl-0-2']['runs_after_first'] == 1
 
 
 def test_an_rl_sequence_that_first_failed_is_not_counted_as_an_rl_success():

@@ -12,6 +12,8 @@ import pytest
 import render_table
 import yaml
 
+from results import read_records
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -23,7 +25,7 @@ def test_the_committed_table_is_what_its_records_render(tmp_path, table):
     rendered = render_table.render(table, spec, tmp_path).read_text()
     assert rendered == (ROOT / 'docs' / f'{table}.md').read_text(), \
         f'docs/{table}.md is stale: run scripts/reproduce {table} --render'
-    records = render_table.read_records(table, tmp_path)
+    records = read_records(tmp_path, table)
     assert all(r['table'] == table and r['task'] in spec['tasks'] and r['variant'] in spec['variants']
                for r in records)
 

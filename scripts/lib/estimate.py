@@ -7,7 +7,7 @@ from pathlib import Path
 
 from compare import VARIANTS
 
-from results import read_episodes, read_json, resumes, total_env_steps
+from results import read_episodes, read_records, resumes, total_env_steps
 
 
 def rates(root: Path, cpu: dict) -> tuple[dict[str, float], str]:
@@ -15,8 +15,7 @@ def rates(root: Path, cpu: dict) -> tuple[dict[str, float], str]:
     records they are. Records made on ``cpu`` (a CpuInfo.record(): model and flags, since two CPUs of one
     model name can differ 2x in the learner's update) come first; where there is none, every CPU's. The grid
     ran most of them two at a time."""
-    records = [read_json(path) for path in sorted((root / 'results').glob('table*/*/*.json'))]  # not superseded/
-    records = [r for r in records if r.get('wall_minutes')]
+    records = [r for r in read_records(root) if r.get('wall_minutes')]
     mine = [r for r in records if r.get('cpu') == cpu]
     steps, minutes = {}, {}
     for record in mine or records:

@@ -19,6 +19,8 @@ from compare import COLORS
 from erlap_core.experience import MAX_EXECUTION_LENGTH
 from erlap_evolver.operators import KINDS as MUTATION_KINDS
 
+from results import read_records
+
 ROOT = Path(__file__).resolve().parents[2]
 GRID = ROOT / 'results' / 'grid.yaml'
 # absorbing_success.yaml set sac.success_reward 0.13 before that became the task's own default
@@ -45,10 +47,6 @@ def success_reward_of(record: dict) -> float:
 
 def load_grid(path: Path = GRID) -> dict:
     return yaml.safe_load(path.read_text())
-
-
-def read_records(table: str, root: Path = ROOT) -> list[dict]:
-    return [json.loads(p.read_text()) for p in sorted((root / 'results' / table).glob('*/*.json'))]
 
 
 def mean_std(values: list[float], digits: int = 1, unit: str = '') -> str:
@@ -129,7 +127,7 @@ def summary_table(grid: dict, root: Path = ROOT) -> list[str]:
     lines = ['| task | reward | budget (env steps) | ' + ' | '.join(SUMMARY_VARIANTS) + " | the paper's ERLAP |",
              '|---' * (len(SUMMARY_VARIANTS) + 4) + '|']
     for table, spec in grid.items():
-        records = read_records(table, root)
+        records = read_records(root, table)
         for k, (task, (_, budget)) in enumerate(spec['tasks'].items()):
             cells = []
             for variant in SUMMARY_VARIANTS:
@@ -266,7 +264,7 @@ def cells_section(table: str, tasks: list[str], records: list[dict], root: Path)
 
 def render(table: str, spec: dict, root: Path = ROOT, with_figures: bool = True) -> Path:
     """Write docs/<table>.md (and its two figures) from results/<table>/*/*.json; returns the document."""
-    records = read_records(table, root)
+    records = read_records(root, table)
     tasks = list(spec['tasks'])
     header = '| algorithm | ' + ' | '.join(spec['tasks'][t][0] for t in tasks) + ' |'
     rule = '|---' * (len(tasks) + 1) + '|'

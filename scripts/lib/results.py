@@ -34,6 +34,12 @@ def read_json(path: Path) -> dict:
         return {}
 
 
+def read_records(root: Path, table: str = 'table*') -> list[dict]:
+    """The committed records of a grid table (or of every table), in path order; the superseded ones below
+    each task's ``superseded/`` are not among them."""
+    return [json.loads(p.read_text()) for p in sorted((root / 'results').glob(f'{table}/*/*.json'))]
+
+
 def resumes(run: Path) -> bool:
     """A run stopped with a checkpoint: started again, it continues from there rather than anew."""
     return (run / 'checkpoints' / 'learner.pt').is_file()

@@ -22,8 +22,10 @@ table1:
     SAC: 1
     TD3: 1
     TRAPs: 1          # 3 where its seeds disagree
+    ERLAP-success: 0  # a lever, where ERLAP misses: P_s ranked by success rate first (seeds_by_task)
   seeds_by_task:    # task: {variant: seeds} where a claim rests on a difference within the spread of 3
     lift: {ERLAP: 5, MAPLE: 5}     # ERLAP's steps to 90 % against evolution off's
+    nut_assembly: {ERLAP-success: 3}   # by fitness, P_s turned away the RL successes that carried best
   paper:            # the paper's Table 1, % success, in the order of tasks above
     TD3: [75.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     SAC: [98.0, 0.0, 0.0, 0.0, 0.0, 28.0]

@@ -15,7 +15,7 @@ import efficiency
 import goal
 import numpy as np
 import yaml
-from compare import COLORS
+from compare import COLORS, VARIANTS
 from erlap_core.experience import MAX_EXECUTION_LENGTH
 from erlap_evolver.operators import KINDS as MUTATION_KINDS
 
@@ -218,6 +218,14 @@ def overlays_line(spec: dict) -> list[str]:
         f'`{path}` on {", ".join(names)}' for path, names in by_file.items()) + '.']
 
 
+def variants_line(spec: dict) -> list[str]:
+    """What each row runs: its ``scripts/train`` options (scripts/compare's variants)."""
+    def options(variant: str) -> str:
+        return f'`{" ".join(VARIANTS[variant][0])}`' if VARIANTS[variant][0] else 'the defaults'
+    return ['', 'Each row is `scripts/train` with ' + '; '.join(f'{v}: {options(v)}' for v in spec['variants'])
+            + '. Where the evolver runs, the learner takes half of the budget\'s env steps, as in the paper.']
+
+
 def operators_section(spec: dict, records: list[dict]) -> list[str]:
     """Per task, the evolver's offspring of each operator that reached the goal at least once, summed over
     the seeds of every variant that evolves (records from before the count: none)."""
@@ -276,7 +284,7 @@ def render(table: str, spec: dict, root: Path = ROOT, with_figures: bool = True)
              header[:-2] + ' | average |', rule + '---|',
              '| budget (total env steps) | ' + ' | '.join(f'{spec["tasks"][t][1]:,}' for t in tasks) + ' | |']
     lines += [success_row(v, spec, records) for v in spec['variants']]
-    lines += overlays_line(spec) + absorbing_line(spec, records)
+    lines += variants_line(spec) + overlays_line(spec) + absorbing_line(spec, records)
     lines += ['', "The paper's figures (robosuite / its own sim and budgets):", '', header[:-2] + ' | average |',
               rule + '---|']
     lines += [f'| {v} (paper) | ' + ' | '.join(f'{x:g}' for x in xs) + f' | {np.mean(xs):.2f} |'

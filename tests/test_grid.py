@@ -284,6 +284,9 @@ def test_the_plan_estimates_each_cell_from_the_rates_of_this_cpu_s_records(tmp_p
     elsewhere, basis = estimate.rates(tmp_path, {'model': 'AMD EPYC', 'flags': ['avx2']})   # a CPU with none
     assert elsewhere['MAPLE'] == pytest.approx(40_000 / 3) and elsewhere['SAC'] == 2_000
     assert basis.startswith('the records of other CPUs')
+    bf16 = {**amd, 'flags': ['avx2', 'fma', 'avx512_bf16']}        # MAPLE only: SAC's rate is borrowed
+    borrowed, basis = estimate.rates(tmp_path, bf16)
+    assert borrowed == {'MAPLE': 10_000, 'SAC': 2_000} and basis == "this CPU's records (SAC: other CPUs')"
     assert estimate.estimate_minutes('ERLAP', 40_000, known) == pytest.approx(60)
     assert estimate.estimate_minutes('MAPLE', 40_000, known) == pytest.approx(60)     # the primitives library's rate
     assert estimate.estimate_minutes('TD3', 40_000, known) == pytest.approx(20)       # the flat one's

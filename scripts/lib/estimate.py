@@ -1,5 +1,6 @@
 """How long the grid's cells still to run should take: each variant's rate of total env steps per wall
-minute over the committed records made on this CPU, applied to what each cell has left."""
+minute over the committed records made on this CPU (on the other CPUs, for a library with none made here),
+applied to what each cell has left."""
 
 from __future__ import annotations
 
@@ -10,27 +11,39 @@ from compare import VARIANTS
 from results import read_episodes, read_records, resumes, total_env_steps
 
 
-def rates(root: Path, cpu: dict) -> tuple[dict[str, float], str]:
-    """Total env steps per wall minute of each variant over its committed records (both tables), and whose
-    records they are. Records made on ``cpu`` (a CpuInfo.record(): model and flags, since two CPUs of one
-    model name can differ 2x in the learner's update) come first; where there is none, every CPU's. The grid
-    ran most of them two at a time."""
-    records = [r for r in read_records(root) if r.get('wall_minutes')]
-    mine = [r for r in records if r.get('cpu') == cpu]
+def flat(variant: str) -> bool:
+    """A variant of the flat library (SAC, TD3), whose update costs ~3x less than the primitives' learner."""
+    return 'atomic' in VARIANTS.get(variant, ([], 0))[0]
+
+
+def rate_by_variant(records: list[dict]) -> dict[str, float]:
     steps, minutes = {}, {}
-    for record in mine or records:
+    for record in records:
         variant = record['variant']
         steps[variant] = steps.get(variant, 0) + record['env_steps']['total']
         minutes[variant] = minutes.get(variant, 0.0) + record['wall_minutes']
-    basis = "this CPU's records" if mine else 'the records of other CPUs (none was made on this one)'
-    return {v: steps[v] / minutes[v] for v in steps}, basis
+    return {v: steps[v] / minutes[v] for v in steps}
+
+
+def rates(root: Path, cpu: dict) -> tuple[dict[str, float], str]:
+    """Total env steps per wall minute of each variant over its committed records (both tables), and whose
+    records they are. Records made on ``cpu`` (a CpuInfo.record(): model and flags, since two CPUs of one
+    model name can differ 2x in the learner's update) come first. A library (flat or primitives) with no
+    record on this CPU takes its variants' rates on the other CPUs. The grid ran most of them two at a time."""
+    records = [r for r in read_records(root) if r.get('wall_minutes')]
+    known = rate_by_variant([r for r in records if r.get('cpu') == cpu])
+    if not known:
+        return rate_by_variant(records), 'the records of other CPUs (none was made on this one)'
+    libraries_here = {flat(v) for v in known}
+    borrowed = {v: x for v, x in rate_by_variant(records).items() if flat(v) not in libraries_here}
+    basis = "this CPU's records" + (f" ({', '.join(sorted(borrowed))}: other CPUs')" if borrowed else '')
+    return {**known, **borrowed}, basis
 
 
 def estimate_minutes(variant: str, budget: int, known: dict[str, float]) -> float | None:
     """A cell's wall minutes at its variant's rate, else at the mean rate of the variants of its library
     (flat or primitives: the update's cost differs ~3x); None where no record tells."""
-    flat = 'atomic' in VARIANTS[variant][0]
-    alike = [r for v, r in known.items() if v in VARIANTS and ('atomic' in VARIANTS[v][0]) == flat]
+    alike = [r for v, r in known.items() if v in VARIANTS and flat(v) == flat(variant)]
     rate = known.get(variant) or (sum(alike) / len(alike) if alike else None)
     return budget / rate if rate else None
 

@@ -65,6 +65,17 @@ def test_a_finished_run_leaves_a_record_with_counted_steps(tmp_path):
     assert len(record['curve']) <= grid.CURVE_POINTS + 1 and record['curve'][-1][0] == 10 * 300 - 2
     assert record['proportion'][-1] == [3000, 0.6]
     assert record['first_success'] == {'env_steps': 412, 'source': 'p_d'}
+    assert 'started' not in record                     # it ran on one commit and CPU
+
+
+def test_a_run_resumed_on_other_code_names_both_commits(tmp_path):
+    fake_run(tmp_path / 'run')
+    config = json.loads((tmp_path / 'run' / 'config.json').read_text())
+    config['started'] = {'commit': 'f00d123', 'cpu': None}
+    (tmp_path / 'run' / 'config.json').write_text(json.dumps(config))
+    record = grid.build_record(tmp_path / 'run', 'table1', render_table.load_grid()['table1'], 'lift', 'ERLAP', 1)
+    assert record['started']['commit'] == 'f00d123' and record['commit'] == 'abc1234'
+    assert '| f00d123, then abc1234 |' in render_table.cell_line(record)
 
 
 def test_the_first_success_renders_per_cell_and_per_task(tmp_path):

@@ -7,9 +7,10 @@
 The grid (tasks with their budgets, variants with their seeds, the paper's figures) is results/grid.yaml.
 Every (task, variant, seed) cell is a ``scripts/train`` run in runs/<table>/<task>/<variant>-seed<k>; one
 that finished leaves results/<table>/<task>/<variant>-seed<k>.json (evaluation, curves, env steps counted by
-source, steps to 90 %, wall time, commit, CPU) and no bag or checkpoint; every 5 minutes the command says
-where each running cell stands. Before it starts, it lists the cells to run with the wall time each should
-take at the rates of this CPU's records (of other CPUs' where it has none). Cells that resume go first, then
+source, steps to 90 %, wall time, commit and CPU, and those it started on if it resumed on others) and no
+bag or checkpoint; every 5 minutes the command says where each running cell stands. Before it starts, it
+lists the cells to run with the wall time each should take at the rates of this CPU's records (of other
+CPUs' for a learner with none here). Cells that resume go first, then
 the largest budgets. A cell with a record is done; one stopped part way resumes from its checkpoint; the
 command can be stopped at any moment (Ctrl-C or SIGTERM) and run again. A record or a run made with other
 learner params than grid.yaml now lays over its task, or with another cap L than the task's, is superseded:
@@ -110,6 +111,9 @@ def build_record(run: Path, table: str, spec: dict, task: str, variant: str, see
         'restarts': sum((summary.get('restarts') or {}).values()),
         'curve': curve(run), 'proportion': proportion(run),
         'commit': config.get('commit', 'unknown'), 'cpu': summary.get('cpu') or config.get('cpu'),
+        # a run stopped and resumed on other code or another CPU: what its first part ran on
+        **({'started': config['started']} if config.get('started') and config['started'] != {
+            'commit': config.get('commit'), 'cpu': config.get('cpu')} else {}),
         'update_precision': summary.get('update_precision'),
         'train_options': VARIANTS[variant][0],
         'learner_params': spec.get('learner_params', {}).get(task, []),

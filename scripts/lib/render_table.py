@@ -112,8 +112,13 @@ def cell_line(r: dict) -> str:
     to90 = f"{r['to_90']['total_env_steps']:,}" if r['to_90'] and r['to_90']['total_env_steps'] else '—'
     sources = ' / '.join(f"{steps.get(s, 0):,}" for s in ('rl', 'p_s', 'p_d'))
     cpu = r['cpu']['model'] if r.get('cpu') else '?'
+    started = r.get('started') or {}
+    resumed_on = started.get('commit') not in (None, r['commit'])
+    commit = f"{started['commit']}, then {r['commit']}" if resumed_on else r['commit']
+    if started.get('cpu') and r.get('cpu') and started['cpu']['model'] != r['cpu']['model']:
+        cpu = f"{started['cpu']['model']}, then {cpu}"
     return (f"| {r['task']} | {r['variant']} | {r['seed']} | {100 * e['success_rate']:.0f} % | {first_success(r)} | "
-            f"{to90} | {sources} (total {steps['total']:,}) | {r['wall_minutes']:.0f} min | {r['commit']} | {cpu}, "
+            f"{to90} | {sources} (total {steps['total']:,}) | {r['wall_minutes']:.0f} min | {commit} | {cpu}, "
             f"{r.get('update_precision') or '?'} |")
 
 

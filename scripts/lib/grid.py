@@ -112,8 +112,8 @@ def build_record(run: Path, table: str, spec: dict, task: str, variant: str, see
         'curve': curve(run), 'proportion': proportion(run),
         'commit': config.get('commit', 'unknown'), 'cpu': summary.get('cpu') or config.get('cpu'),
         # a run stopped and resumed on other code or another CPU: what its first part ran on
-        **({'started': config['started']} if config.get('started') and config['started'] != {
-            'commit': config.get('commit'), 'cpu': config.get('cpu')} else {}),
+        **({'started': started} if (started := config.get('started')) and any(
+            started[k] != config.get(k) for k in started) else {}),
         'update_precision': summary.get('update_precision'),
         'train_options': VARIANTS[variant][0],
         'learner_params': spec.get('learner_params', {}).get(task, []),

@@ -1,4 +1,4 @@
-# The paper's tables as grids of runs: scripts/reproduce table1 | table2 (scripts/lib/grid.py).
+# The paper's tables as grids of runs: scripts/reproduce [table1] [table2] (scripts/lib/grid.py).
 # Budgets are total env steps per run (every source: the learner's primitives and the evolver's); every
 # variant of a task gets its task's budget. Finished runs leave records in results/<table>/<task>/.
 table1:

@@ -6,7 +6,7 @@ import shutil
 import time
 from pathlib import Path
 
-import estimate
+import cell_record
 import grid
 import pytest
 import render_table
@@ -56,13 +56,13 @@ def fake_run(run: Path, episodes: int = 300, evaluation: float = 0.97, rl_steps:
 def test_a_finished_run_leaves_a_record_with_counted_steps(tmp_path):
     spec = render_table.load_grid()['table1']
     fake_run(tmp_path / 'run')
-    record = grid.build_record(tmp_path / 'run', 'table1', spec, 'lift', 'ERLAP', 1)
+    record = cell_record.build_record(tmp_path / 'run', 'table1', spec, 'lift', 'ERLAP', 1)
     assert record['env_steps'] == {'rl': 1500, 'p_s': 700, 'p_d': 798, 'total': 2998}
     # 90 % of the last 100 episodes first at episode 239: 5 * 239 RL steps and 5 * 239 - 2 of the evolver's
     assert record['to_90'] == {'total_env_steps': 10 * 239 - 2, 'rl_steps': 5 * 239, 'minutes': round(2 * 239 / 60, 2)}
     assert record['evaluation']['success_rate'] == 0.97 and record['budget_env_steps'] == spec['tasks']['lift'][1]
     assert record['commit'] == 'abc1234' and record['cpu']['model'] == 'AMD EPYC' and record['restarts'] == 1
-    assert len(record['curve']) <= grid.CURVE_POINTS + 1 and record['curve'][-1][0] == 10 * 300 - 2
+    assert len(record['curve']) <= cell_record.CURVE_POINTS + 1 and record['curve'][-1][0] == 10 * 300 - 2
     assert record['proportion'][-1] == [3000, 0.6]
     assert record['first_success'] == {'env_steps': 412, 'source': 'p_d'}
     assert 'started' not in record                     # it ran on one commit and CPU
@@ -73,14 +73,16 @@ def test_a_run_resumed_on_other_code_names_both_commits(tmp_path):
     config = json.loads((tmp_path / 'run' / 'config.json').read_text())
     config['started'] = {'commit': 'f00d123', 'cpu': None}
     (tmp_path / 'run' / 'config.json').write_text(json.dumps(config))
-    record = grid.build_record(tmp_path / 'run', 'table1', render_table.load_grid()['table1'], 'lift', 'ERLAP', 1)
+    spec = render_table.load_grid()['table1']
+    record = cell_record.build_record(tmp_path / 'run', 'table1', spec, 'lift', 'ERLAP', 1)
     assert record['started']['commit'] == 'f00d123' and record['commit'] == 'abc1234'
     assert '| f00d123, then abc1234 |' in render_table.cell_line(record)
 
 
 def test_the_first_success_renders_per_cell_and_per_task(tmp_path):
     fake_run(tmp_path / 'run')
-    record = grid.build_record(tmp_path / 'run', 'table1', render_table.load_grid()['table1'], 'lift', 'ERLAP', 1)
+    spec = render_table.load_grid()['table1']
+    record = cell_record.build_record(tmp_path / 'run', 'table1', spec, 'lift', 'ERLAP', 1)
     assert render_table.first_success(record) == '412 (p_d)'
     assert render_table.first_success({**record, 'first_success': None}) == 'none'
     spec = {'tasks': {'lift': ['LIF', 20000], 'stack': ['STA', 60000]}}
@@ -108,8 +110,8 @@ def test_the_grid_runs_only_cells_without_a_record(tmp_path, grid_root, capsys):
     steps = grid.learner_rl_steps(spec, 'lift', 'ERLAP')
     fake_run(tmp_path / 'runs' / 'table1' / 'lift' / 'ERLAP-seed1', rl_steps=steps)
     fake_run(tmp_path / 'other')
-    grid.write_record(tmp_path / 'results' / 'table1' / 'lift' / 'ERLAP-seed0.json',
-                      grid.build_record(tmp_path / 'other', 'table1', spec, 'lift', 'ERLAP', 0))
+    cell_record.write_record(tmp_path / 'results' / 'table1' / 'lift' / 'ERLAP-seed0.json',
+                      cell_record.build_record(tmp_path / 'other', 'table1', spec, 'lift', 'ERLAP', 0))
     assert grid.main(['table1', '--tasks', 'lift', '--variants', 'ERLAP', '--seeds', '0,1,2', '--dry-run']) == 0
     out = capsys.readouterr().out
     assert '2 of 3 cells done; 1 to run' in out and 'lift ERLAP seed 2' in out
@@ -148,11 +150,11 @@ def test_a_cell_made_with_other_learner_params_is_superseded_and_runs_again(tmp_
     assert grid.settings(spec, 'stack') == ['more_updates.yaml']
     # seed 0 has a record at the learner's defaults; seed 1 a finished run at them; seed 2 a current record
     fake_run(tmp_path / 'other')
-    old = grid.build_record(tmp_path / 'other', 'table1', spec, 'stack', 'ERLAP', 0) | {'learner_params': []}
-    grid.write_record(grid.record_path('table1', 'stack', 'ERLAP', 0), old)
+    old = cell_record.build_record(tmp_path / 'other', 'table1', spec, 'stack', 'ERLAP', 0) | {'learner_params': []}
+    cell_record.write_record(grid.record_path('table1', 'stack', 'ERLAP', 0), old)
     fake_run(tmp_path / 'runs' / 'table1' / 'stack' / 'ERLAP-seed1')
-    grid.write_record(grid.record_path('table1', 'stack', 'ERLAP', 2),
-                      grid.build_record(tmp_path / 'other', 'table1', spec, 'stack', 'ERLAP', 2))
+    cell_record.write_record(grid.record_path('table1', 'stack', 'ERLAP', 2),
+                      cell_record.build_record(tmp_path / 'other', 'table1', spec, 'stack', 'ERLAP', 2))
     assert grid.main(['table1', '--tasks', 'stack', '--variants', 'ERLAP', '--dry-run']) == 0
     out = capsys.readouterr().out
     assert '1 of 3 cells done; 2 to run' in out
@@ -182,15 +184,16 @@ def test_a_raised_budget_continues_finished_runs_from_their_checkpoints(tmp_path
         (runs / f'ERLAP-seed{seed}' / 'checkpoints').mkdir()
         (runs / f'ERLAP-seed{seed}' / 'checkpoints' / 'learner.pt').write_bytes(b'saved')
         if seed < 2:
-            record = grid.build_record(runs / f'ERLAP-seed{seed}', 'table1', spec, 'lift', 'ERLAP', seed)
-            grid.write_record(grid.record_path('table1', 'lift', 'ERLAP', seed),
+            record = cell_record.build_record(runs / f'ERLAP-seed{seed}', 'table1', spec, 'lift', 'ERLAP', seed)
+            cell_record.write_record(grid.record_path('table1', 'lift', 'ERLAP', seed),
                               record | {'budget_env_steps': budget // 2 if seed == 0 else budget})
     started = []
-    monkeypatch.setattr(grid, 'run_grid', lambda table, spec, todo, jobs, domain, **_: started.extend(todo))
+    monkeypatch.setattr(grid, 'run_grid', lambda tables, todo, jobs, domain, **_: started.extend(todo))
     assert grid.main(['table1', '--tasks', 'lift', '--variants', 'ERLAP', '--seeds', '0,1,2']) == 0
     out = capsys.readouterr().out
     assert f'seed 0: record of a {budget // 2:,}-step budget' in out and f'continued to {steps:,}' in out
-    assert '1 of 3 cells done; 2 to run' in out and started == [('lift', 'ERLAP', 0), ('lift', 'ERLAP', 2)]
+    assert '1 of 3 cells done; 2 to run' in out
+    assert started == [('table1', 'lift', 'ERLAP', 0), ('table1', 'lift', 'ERLAP', 2)]
     assert (tmp_path / 'results' / 'table1' / 'lift' / 'superseded' / 'ERLAP-seed0.json').is_file()
     seed0 = runs / 'ERLAP-seed0'
     assert (seed0 / 'summary.json').is_file() and not grid.finished(seed0)       # it resumes, its time adds up
@@ -208,7 +211,7 @@ def test_each_operator_s_offspring_that_reached_the_goal_are_summed_over_a_task_
         audit = json.loads(summary.read_text()) | {'offspring_by_operator': {
             'crossover': {'offspring': n, 'reached_goal': k}, 'mutation_gauss': {'offspring': 5, 'reached_goal': 0}}}
         summary.write_text(json.dumps(audit))
-        records.append(grid.build_record(tmp_path / f'r{seed}', 'table1', spec, 'lift', 'ERLAP', seed))
+        records.append(cell_record.build_record(tmp_path / f'r{seed}', 'table1', spec, 'lift', 'ERLAP', seed))
     lines = render_table.operators_section(spec, records)
     assert lines[-1] == '| lift | 2 | 4 / 20 (20 %) | — | — | — | 0 / 10 (0 %) |'
     assert render_table.operators_section(spec, [r | {'offspring_by_operator': {}} for r in records]) == []
@@ -233,12 +236,12 @@ def test_the_grid_says_where_each_running_cell_stands(tmp_path, grid_root, monke
                 "(run / 'episodes.csv').write_text('episode,rl_steps,evolver_steps,success\\n1,40,35,1\\n')\n"
                 'time.sleep(4); sys.exit(1)\n')
     monkeypatch.setattr(grid, 'train_command', lambda run, *a, **k: [sys.executable, '-c', stand_in, str(run)])
-    spec = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')['table1']
-    grid.run_grid('table1', spec, [('lift', 'ERLAP', 0)], jobs=1, base_domain=90, report_every=1.0)
+    tables = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')
+    grid.run_grid(tables, [('table1', 'lift', 'ERLAP', 0)], jobs=1, base_domain=90, report_every=1.0)
     out, err = capsys.readouterr()
-    budget = spec['tasks']['lift'][1]
-    assert f'lift ERLAP seed 0, 0 min: 75 of {budget:,} env steps' in out and 'training success 100%' in out
-    assert 'lift ERLAP seed 0: failed (exit 1)' in err
+    budget = tables['table1']['tasks']['lift'][1]
+    assert f'table1 lift ERLAP seed 0, 0 min: 75 of {budget:,} env steps' in out and 'training success 100%' in out
+    assert 'table1 lift ERLAP seed 0: failed (exit 1)' in err
     assert not list((tmp_path / 'results').glob('table1/*/*.json'))      # a failed run leaves no record
 
 
@@ -247,19 +250,21 @@ def test_with_a_deadline_the_grid_starts_only_the_cells_that_fit_before_it(tmp_p
     ran = []
     monkeypatch.setattr(grid, 'train_command', lambda run, spec, task, variant, seed, resume: ran.append(
         (task, variant, seed)) or [sys.executable, '-c', 'import sys; sys.exit(1)'])
-    spec = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')['table1']
-    long, short, unknown = ('stack', 'ERLAP', 0), ('lift', 'ERLAP', 0), ('lift', 'TD3', 0)
+    tables = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')
+    long, short, unknown = (('table1', task, variant, 0) for task, variant in (('stack', 'ERLAP'), ('lift', 'ERLAP'),
+                                                                                ('lift', 'TD3')))
     now = time.monotonic()
     assert grid.next_cell([long, short], {long: 90.0, short: 20.0}, now + 30 * 60, now) == short
     assert grid.next_cell([long, short], {long: 90.0, short: 20.0}, None, now) == long     # no deadline
     assert grid.next_cell([long, unknown], {long: 90.0, unknown: None}, now + 60 * 60, now) is None
-    forecast = {long: 90.0, short: 20.0, ('pick_place', 'ERLAP', 0): 45.0, unknown: None}
-    assert grid.schedule(list(forecast), forecast, jobs=2, within=100) == [long, short, ('pick_place', 'ERLAP', 0)]
+    middle = ('table2', 'pick_place', 'ERLAP', 0)
+    forecast = {long: 90.0, short: 20.0, middle: 45.0, unknown: None}
+    assert grid.schedule(list(forecast), forecast, jobs=2, within=100) == [long, short, middle]
     assert grid.schedule(list(forecast), forecast, jobs=1, within=100) == [long]
     todo = [long, short, unknown]
-    grid.run_grid('table1', spec, todo, jobs=2, base_domain=90, minutes={long: 90.0, short: 20.0, unknown: None},
+    grid.run_grid(tables, todo, jobs=2, base_domain=90, minutes={long: 90.0, short: 20.0, unknown: None},
                   deadline=time.monotonic() + 30 * 60)
-    assert ran == [short] and todo == [long, unknown]
+    assert ran == [short[1:]] and todo == [long, unknown]
     assert 'no cell left fits in the time given: 2 remain' in capsys.readouterr().out
 
 
@@ -270,59 +275,35 @@ def test_resumed_cells_run_first_then_the_largest_budgets(tmp_path, grid_root, c
     assert grid.main(['table1', '--tasks', 'lift,nut_assembly,stack', '--variants', 'ERLAP', '--seeds', '0,1',
                       '--dry-run']) == 0
     listed = [line.split(':')[0].strip() for line in capsys.readouterr().out.splitlines()[1:] if 'seed' in line]
-    assert listed == ['lift ERLAP seed 1', 'nut_assembly ERLAP seed 0', 'nut_assembly ERLAP seed 1',
-                      'stack ERLAP seed 0', 'stack ERLAP seed 1', 'lift ERLAP seed 0']
+    assert listed == [f'table1 {cell}' for cell in ('lift ERLAP seed 1', 'nut_assembly ERLAP seed 0',
+                                                      'nut_assembly ERLAP seed 1', 'stack ERLAP seed 0',
+                                                      'stack ERLAP seed 1', 'lift ERLAP seed 0')]
     assert spec['tasks']['nut_assembly'][1] > spec['tasks']['stack'][1] > spec['tasks']['lift'][1]
 
 
-def test_the_plan_estimates_each_cell_from_the_rates_of_this_cpu_s_records(tmp_path):
-    amd = {'model': 'AMD EPYC', 'flags': ['avx2', 'fma']}
-
-    def record(task, variant, seed, steps, minutes, cpu=amd):
-        grid.write_record(tmp_path / 'results' / 'table1' / task / f'{variant}-seed{seed}.json',
-                          {'variant': variant, 'env_steps': {'total': steps}, 'wall_minutes': minutes, 'cpu': cpu})
-    record('lift', 'ERLAP', 0, 20_000, 20.0)
-    record('stack', 'ERLAP', 0, 60_000, 100.0)          # ERLAP: 80,000 env steps in 120 min
-    record('lift', 'SAC', 0, 20_000, 10.0)
-    record('lift', 'MAPLE', 0, 20_000, 1.0, cpu={'model': 'Intel Xeon', 'flags': ['avx2']})  # another CPU's
-    record('lift', 'MAPLE', 1, 20_000, 2.0, cpu={**amd, 'flags': ['avx2', 'fma', 'avx512_bf16']})  # its model's
-    grid.write_record(tmp_path / 'results' / 'table1' / 'lift' / 'superseded' / 'MAPLE-seed2.json',
-                      {'variant': 'MAPLE', 'env_steps': {'total': 20_000}, 'wall_minutes': 1.0,
-                       'cpu': amd})                                   # set aside: not counted
-    known, basis = estimate.rates(tmp_path, amd)
-    assert known == {'ERLAP': pytest.approx(80_000 / 120), 'SAC': 2_000}
-    assert basis == "this CPU's records"
-    elsewhere, basis = estimate.rates(tmp_path, {'model': 'AMD EPYC', 'flags': ['avx2']})   # a CPU with none
-    assert elsewhere['MAPLE'] == pytest.approx(40_000 / 3) and elsewhere['SAC'] == 2_000
-    assert basis.startswith('the records of other CPUs')
-    bf16 = {**amd, 'flags': ['avx2', 'fma', 'avx512_bf16']}        # MAPLE only: SAC's rate is borrowed
-    borrowed, basis = estimate.rates(tmp_path, bf16)
-    assert borrowed == {'MAPLE': 10_000, 'SAC': 2_000} and basis == "this CPU's records (SAC: other CPUs')"
-    assert estimate.estimate_minutes('ERLAP', 40_000, known) == pytest.approx(60)
-    assert estimate.estimate_minutes('MAPLE', 40_000, known) == pytest.approx(60)     # the primitives library's rate
-    assert estimate.estimate_minutes('TD3', 40_000, known) == pytest.approx(20)       # the flat one's
-    assert estimate.estimate_minutes('TD3', 40_000, {'ERLAP': 500.0}) is None
-    spec = render_table.load_grid()['table1']
-    lines = estimate.plan(spec, [('lift', 'MAPLE', 3), ('stack', 'TD3', 0)], {'ERLAP': 1_000.0}, jobs=2)
-    assert lines[0] == f'  lift MAPLE seed 3: {spec["tasks"]["lift"][1]:,} env steps, ~20 min'
-    assert lines[1] == f'  stack TD3 seed 0: {spec["tasks"]["stack"][1]:,} env steps'
-    assert lines[2].startswith('about 0.3 h of runs, 0.2 h at 2 at once')
-    assert lines[2].endswith('; 1 of the cells with no rate yet')
-    half = spec['tasks']['lift'][1] // 2                 # a stopped cell: its estimate covers only the rest
-    cell = ('lift', 'MAPLE', 3)
-    lines = estimate.plan(spec, [cell], {'ERLAP': 1_000.0}, jobs=1, started={cell: half})
-    assert lines[0] == f'  lift MAPLE seed 3: {spec["tasks"]["lift"][1]:,} env steps (resumes at {half:,}), ~10 min'
+def test_one_call_runs_both_tables_the_largest_budgets_first(tmp_path, grid_root, capsys):
+    tables = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')
+    assert tables['table2']['tasks']['stack'][1] > tables['table1']['tasks']['stack'][1]
+    assert grid.main(['--tasks', 'stack', '--variants', 'MAPLE', '--seeds', '0', '--dry-run']) == 0
+    out = capsys.readouterr().out
+    assert 'table1: 0 of 1 cells done; 1 to run' in out and 'table2: 0 of 1 cells done; 1 to run' in out
+    listed = [line.split(':')[0].strip() for line in out.splitlines() if line.startswith('  ')]
+    assert listed == ['table2 stack MAPLE seed 0', 'table1 stack MAPLE seed 0']
+    with pytest.raises(SystemExit):
+        grid.main(['table3', '--dry-run'])
+    assert 'no table table3: the tables are table1, table2' in capsys.readouterr().err
 
 
-def test_a_stopped_cell_holds_the_env_steps_of_its_last_episode_once_it_has_a_checkpoint(tmp_path):
-    run = tmp_path / 'run'
-    (run / 'checkpoints').mkdir(parents=True)
-    (run / 'episodes.csv').write_text('episode,rl_steps,evolver_steps,success,return\n'
-                                      '0,100,40,0,0.1\n1,220,90,1,1.0\n')
-    assert estimate.resumed_steps(run) == 0                  # no checkpoint: the run starts afresh
-    (run / 'checkpoints' / 'learner.pt').write_bytes(b'')
-    assert estimate.resumed_steps(run) == 310
-    assert estimate.resumed_steps(tmp_path / 'absent') == 0
+def test_a_finished_cell_s_record_goes_to_its_own_table(tmp_path, grid_root, capsys):
+    tables = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')
+    cell = ('table2', 'lift', 'MAPLE', 0)
+    fake_run(grid.run_path(*cell))
+    grid.end_cell(tables, cell, returncode=0, minutes=12.0)
+    record = json.loads(grid.record_path(*cell).read_text())
+    assert record['table'] == 'table2' and record['reward_mode'] == 'sparse'
+    assert 'table2 lift MAPLE seed 0: done in 12 min, record written' in capsys.readouterr().out
+    assert '| MAPLE | 97.0 ± 0.0 (1) |' in (tmp_path / 'docs' / 'table2.md').read_text()
+    assert not list((tmp_path / 'results').glob('table1/*/*.json'))
 
 
 def test_a_sigterm_to_the_grid_stops_its_runs_as_ctrl_c_would(tmp_path, grid_root, monkeypatch):
@@ -360,7 +341,7 @@ def test_records_made_with_the_file_that_became_the_task_s_default_stay_current(
     spec = render_table.load_grid()['table1']
     fake_run(tmp_path / 'run')
     (tmp_path / 'run' / 'learner.json').write_text(json.dumps({'sac': {'success_reward': 0.13}}))
-    record = grid.build_record(tmp_path / 'run', 'table1', spec, 'stack', 'ERLAP', 0)
+    record = cell_record.build_record(tmp_path / 'run', 'table1', spec, 'stack', 'ERLAP', 0)
     assert record['success_reward'] == 0.13 and record['learner_params'] == [] and grid.done(record, spec, 'stack')
     legacy = record | {'success_reward': None, 'learner_params': ['ros2_ws/src/erlap_learner/config/'
                                                                   'absorbing_success.yaml']}

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from compare import VARIANTS
 
-from results import read_episodes, read_records, resumes, total_env_steps
+from results import cell_label, read_episodes, read_records, resumes, total_env_steps
 
 
 def flat(variant: str) -> bool:
@@ -56,17 +56,18 @@ def resumed_steps(run: Path) -> int:
     return total_env_steps(rows[-1]) if rows else 0
 
 
-def plan(spec: dict, todo: list[tuple[str, str, int]], known: dict[str, float], jobs: int,
+def plan(grid: dict, todo: list[tuple[str, str, str, int]], known: dict[str, float], jobs: int,
          started: dict | None = None, basis: str = "this CPU's records") -> list[str]:
-    """A line per cell to run with its budget and estimated wall time, and the total. ``started`` gives the
-    env steps a resuming cell already holds; its estimate covers the rest. ``basis`` says whose rates."""
+    """A line per (table, task, variant, seed) cell to run with its budget and estimated wall time, and the
+    total. ``started`` gives the env steps a resuming cell already holds; its estimate covers the rest.
+    ``basis`` says whose rates."""
     lines, total, unknown = [], 0.0, 0
-    for task, variant, seed in todo:
-        budget = spec['tasks'][task][1]
-        held = (started or {}).get((task, variant, seed), 0)
-        minutes = estimate_minutes(variant, max(budget - held, 0), known)
+    for cell in todo:
+        budget = grid[cell[0]]['tasks'][cell[1]][1]
+        held = (started or {}).get(cell, 0)
+        minutes = estimate_minutes(cell[2], max(budget - held, 0), known)
         total, unknown = total + (minutes or 0.0), unknown + (minutes is None)
-        lines.append(f'  {task} {variant} seed {seed}: {budget:,} env steps'
+        lines.append(f'  {cell_label(*cell)}: {budget:,} env steps'
                      + (f' (resumes at {held:,})' if held else '')
                      + (f', ~{minutes:.0f} min' if minutes is not None else ''))
     if todo:

@@ -1,27 +1,25 @@
 """scripts/reproduce: the paper's tables as one resumable grid of runs, each leaving a small committed record.
 
-  scripts/reproduce table1 [--jobs 2] [--tasks lift,stack] [--variants ERLAP,MAPLE] [--seeds 0,1] [--dry-run]
-  scripts/reproduce table1 --render         # docs/table1.md and its figures from results/table1/ alone
-  scripts/reproduce table1 --within 150     # only the cells whose estimate ends within 150 minutes
+  scripts/reproduce [--jobs 2] [--within 150]   # both tables; --within: only cells whose estimate ends in time
+  scripts/reproduce table1 [--tasks lift,stack] [--variants ERLAP,MAPLE] [--seeds 0,1] [--dry-run]
+  scripts/reproduce table1 --render             # docs/table1.md and its figures from results/table1/ alone
 
 The grid (tasks with their budgets, variants with their seeds, the paper's figures) is results/grid.yaml.
-Every (task, variant, seed) cell is a ``scripts/train`` run in runs/<table>/<task>/<variant>-seed<k>; one
-that finished leaves results/<table>/<task>/<variant>-seed<k>.json (evaluation, curves, env steps counted by
-source, steps to 90 %, wall time, commit and CPU, and those it started on if it resumed on others) and no
-bag or checkpoint; every 5 minutes the command says where each running cell stands. Before it starts, it
-lists the cells to run with the wall time each should take at the rates of this CPU's records (of other
-CPUs' for a learner with none here). Cells that resume go first, then
-the largest budgets. A cell with a record is done; one stopped part way resumes from its checkpoint; the
-command can be stopped at any moment (Ctrl-C or SIGTERM) and run again. A record or a run made with other
-learner params than grid.yaml now lays over its task, or with another cap L than the task's, is superseded:
-it moves to a superseded/ folder beside it (the rendered table lists it apart) and the cell runs again. So
-is a record of another budget; a finished run of a smaller budget then continues from its checkpoint.
+Every (table, task, variant, seed) cell is a ``scripts/train`` run in runs/<table>/<task>/<variant>-seed<k>;
+one that finished leaves results/<table>/<task>/<variant>-seed<k>.json (cell_record.py) and no bag or
+checkpoint; every 5 minutes the command says where each running cell stands. Before it starts, it lists
+the cells to run with the wall time each should take at the rates of this CPU's records (of other CPUs'
+for a learner with none here). Cells that resume go first, then the largest budgets of either table. A
+cell with a record is done; one stopped part way resumes from its checkpoint; the command can be stopped
+at any moment (Ctrl-C or SIGTERM) and run again. A record or a run made with other learner params than
+grid.yaml now lays over its task, or with another cap L than the task's, is superseded: it moves to a
+superseded/ folder beside it (the rendered table lists it apart) and the cell runs again. So is a record
+of another budget; a finished run of a smaller budget then continues from its checkpoint.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import shutil
 import signal
@@ -30,17 +28,18 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
+from cell_record import build_record, write_record
 from compare import VARIANTS, finished, prepare
 from erlap_core.cpu import cpu_info
 from erlap_sim.tasks import TASKS
 from estimate import estimate_minutes, plan, rates, resumed_steps
 from render_table import cap_of, learner_params_of, load_grid, render
 
-from results import read_episodes, read_json, resumes, time_to_success, total_env_steps
+from results import cell_label, read_episodes, read_json, resumes, total_env_steps
 
 ROOT = Path(__file__).resolve().parents[2]
-CURVE_POINTS = 100         # a record's curves are downsampled to about this many points
+TABLES = ('table1', 'table2')
+Cell = tuple[str, str, str, int]      # (table, task, variant, seed): a run of the grid
 
 
 def seed_count(spec: dict, task: str, variant: str) -> int:
@@ -57,77 +56,6 @@ def cells(spec: dict, tasks=None, variants=None, seeds=None) -> list[tuple[str, 
 
 def cell_name(variant: str, seed: int) -> str:
     return f'{variant}-seed{seed}'
-
-
-# -- records ---------------------------------------------------------------------------------------
-def downsample(rows: list, points: int = CURVE_POINTS) -> list:
-    if len(rows) <= points:
-        return rows
-    keep = np.unique(np.linspace(0, len(rows) - 1, points).round().astype(int))
-    return [rows[k] for k in keep]
-
-
-def curve(run: Path, window: int = 100) -> list[list[float]]:
-    """[total env steps, training success, training return] of the last ``window`` RL episodes, over the run.
-    Total env steps are counted (the learner's plus the evolver's transitions in D at each episode's end)."""
-    rows = read_episodes(run)
-    success = np.array([float(r['success']) for r in rows])
-    ret = np.array([float(r['return']) for r in rows])
-    points = []
-    for k, r in enumerate(rows):
-        lo = max(0, k + 1 - window)
-        total = total_env_steps(r)
-        points.append([total, round(float(success[lo:k + 1].mean()), 4), round(float(ret[lo:k + 1].mean()), 4)])
-    return downsample(points)
-
-
-def proportion(run: Path) -> list[list[float]]:
-    """[transitions recorded, Eq. 8 proportion] from the bag's audit: what the recorder saw."""
-    path = run / 'bag' / 'audit' / 'proportion.csv'
-    if not path.is_file():
-        return []
-    import csv
-    with open(path) as f:
-        rows = [[int(r['transitions']), round(float(r['proportion']), 5)] for r in csv.DictReader(f)]
-    return downsample(rows)
-
-
-def build_record(run: Path, table: str, spec: dict, task: str, variant: str, seed: int) -> dict:
-    summary, config = read_json(run / 'summary.json'), read_json(run / 'config.json')
-    audit = read_json(run / 'bag' / 'audit' / 'summary.json')
-    evaluation = read_json(run / 'evaluation.json')
-    reached = time_to_success(read_episodes(run)).get('0.9')
-    by_source = audit.get('by_source', {})
-    return {
-        'table': table, 'task': task, 'reward_mode': spec['reward_mode'], 'variant': variant, 'seed': seed,
-        'budget_env_steps': spec['tasks'][task][1], 'max_execution_length': cap_of(config),
-        'evaluation': {k: evaluation.get(k) for k in ('episodes', 'success_rate', 'return_mean', 'return_std',
-                                                     'primitives_mean', 'failed') if k in evaluation},
-        'env_steps': {**by_source, 'total': sum(by_source.values())},       # counted in the bag
-        'offspring_by_operator': audit.get('offspring_by_operator', {}),   # offspring, and those that reached the goal
-        'to_90': reached and {'total_env_steps': reached.get('total_env_steps'), 'rl_steps': reached['rl_steps'],
-                              'minutes': reached['minutes']},
-        'wall_minutes': summary.get('wall_minutes'),
-        'restarts': sum((summary.get('restarts') or {}).values()),
-        'curve': curve(run), 'proportion': proportion(run),
-        'commit': config.get('commit', 'unknown'), 'cpu': summary.get('cpu') or config.get('cpu'),
-        # a run stopped and resumed on other code or another CPU: what its first part ran on
-        **({'started': started} if (started := config.get('started')) and any(
-            started[k] != config.get(k) for k in started) else {}),
-        'update_precision': summary.get('update_precision'),
-        'train_options': VARIANTS[variant][0],
-        'learner_params': spec.get('learner_params', {}).get(task, []),
-        'success_reward': read_json(run / 'learner.json').get('sac', {}).get('success_reward'),
-        # total env steps when the first successful episode ended, and its source (audits before it: absent)
-        **({'first_success': audit['first_success']} if 'first_success' in audit else {}),
-    }
-
-
-def write_record(path: Path, record: dict) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f'.{path.name}.tmp')
-    tmp.write_text(json.dumps(record, indent=1) + '\n')
-    tmp.replace(path)
 
 
 # -- running ---------------------------------------------------------------------------------------
@@ -182,11 +110,11 @@ def learner_rl_steps(spec: dict, task: str, variant: str) -> int:
 
 def supersede_stale(table: str, spec: dict, cell: tuple[str, str, int], dry_run: bool) -> None:
     """Set aside the cell's record and run if they were made with other settings than grid.yaml's now."""
-    task, variant, seed = cell
+    task, name = cell[0], cell_label(table, *cell)
     record, run = record_path(table, *cell), run_path(table, *cell)
     for path, made_with, what in ((record, record, 'record'), (run, run / 'config.json', 'run')):
         if made_with.is_file() and not current(read_json(made_with), spec, task):
-            print(f'  {task} {variant} seed {seed}: {what} made with other learner params or cap L, '
+            print(f'  {name}: {what} made with other learner params or cap L, '
                   f'{"to be " if dry_run else ""}set aside in superseded/', flush=True)
             if not dry_run:
                 supersede(path)
@@ -195,24 +123,24 @@ def supersede_stale(table: str, spec: dict, cell: tuple[str, str, int], dry_run:
 def fit_to_budget(table: str, spec: dict, cell: tuple[str, str, int], dry_run: bool) -> None:
     """After grid.yaml changed a task's budget: set aside the cell's record of the old budget; a finished run
     of a smaller one continues from its checkpoint to the new budget, one of a larger one starts anew."""
-    task, variant, seed = cell
+    (task, variant, _), name = cell, cell_label(table, *cell)
     record, run = record_path(table, *cell), run_path(table, *cell)
     budget, steps, will = spec['tasks'][task][1], learner_rl_steps(spec, task, variant), 'to be ' if dry_run else ''
     made = read_json(record)
     if made and made.get('budget_env_steps') != budget:
-        print(f'  {task} {variant} seed {seed}: record of a {made.get("budget_env_steps", 0):,}-step budget, '
+        print(f'  {name}: record of a {made.get("budget_env_steps", 0):,}-step budget, '
               f'{will}set aside in superseded/', flush=True)
         if not dry_run:
             supersede(record)
     config = read_json(run / 'config.json')
     ran = config.get('rl_steps', config.get('steps', 0))        # older runs: steps
     if finished(run) and ran < steps:
-        print(f'  {task} {variant} seed {seed}: run finished at {ran:,} RL steps, {will}continued to {steps:,}',
+        print(f'  {name}: run finished at {ran:,} RL steps, {will}continued to {steps:,}',
               flush=True)
         if not dry_run:
             (run / 'evaluation.json').unlink()      # unfinished, it resumes from its checkpoint
     elif ran > steps:
-        print(f'  {task} {variant} seed {seed}: run of {ran:,} RL steps, more than {steps:,}, '
+        print(f'  {name}: run of {ran:,} RL steps, more than {steps:,}, '
               f'{will}set aside in superseded/', flush=True)
         if not dry_run:
             supersede(run)
@@ -241,10 +169,15 @@ def progress(run: Path, budget: int, window: int = 100) -> str:
             f'{sum(recent) / len(recent):.0%} over the last {len(recent)} episodes' + (left if steps < budget else ''))
 
 
-def run_order(table: str, spec: dict, cell: tuple[str, str, int]) -> tuple[bool, int]:
-    """Cells that resume first (their work is half done), then the largest budgets: run two at a time,
-    the long cells start early and the short ones fill in, so the last slot frees sooner."""
-    return not resumes(run_path(table, *cell)), -spec['tasks'][cell[0]][1]
+def budget_of(grid: dict, cell: Cell) -> int:
+    """A cell's total env steps: its task's budget in its table."""
+    return grid[cell[0]]['tasks'][cell[1]][1]
+
+
+def run_order(grid: dict, cell: Cell) -> tuple[bool, int]:
+    """Cells that resume first (their work is half done), then the largest budgets of either table: run two
+    at a time, the long cells start early and the short ones fill in, so the last slot frees sooner."""
+    return not resumes(run_path(*cell)), -budget_of(grid, cell)
 
 
 terminated = False
@@ -256,30 +189,30 @@ def stop_on_sigterm(signum, frame) -> None:
     raise KeyboardInterrupt
 
 
-def start_cell(table: str, spec: dict, cell: tuple[str, str, int], domain: int) -> subprocess.Popen:
+def start_cell(grid: dict, cell: Cell, domain: int) -> subprocess.Popen:
     """Start (or resume) a cell's run on ``domain``, its output appended to the log beside its run directory."""
-    task, variant, seed = cell
-    run = run_path(table, *cell)
+    table, task, variant, seed = cell
+    run = run_path(*cell)
     resume = prepare(run, None)
     run.parent.mkdir(parents=True, exist_ok=True)
     log = run.parent / f'{cell_name(variant, seed)}.log'
-    print(f'== {task} {variant} seed {seed}: {"resumed" if resume else "started"} on ROS domain {domain}'
+    print(f'== {cell_label(*cell)}: {"resumed" if resume else "started"} on ROS domain {domain}'
           f', output in {log}', flush=True)
     with open(log, 'a') as sink:
-        return subprocess.Popen(train_command(run, spec, task, variant, seed, resume), stdout=sink,
+        return subprocess.Popen(train_command(run, grid[table], task, variant, seed, resume), stdout=sink,
                                 stderr=subprocess.STDOUT, env={**os.environ, 'ROS_DOMAIN_ID': str(domain)})
 
 
-def end_cell(table: str, spec: dict, cell: tuple[str, str, int], returncode: int, minutes: float) -> None:
-    """A cell's run has exited: the record of a finished run, and the rendered table; or say it failed."""
-    task, variant, seed = cell
-    run = run_path(table, *cell)
+def end_cell(grid: dict, cell: Cell, returncode: int, minutes: float) -> None:
+    """A cell's run has exited: the record of a finished run, and its rendered table; or say it failed."""
+    table = cell[0]
+    run = run_path(*cell)
     if returncode == 0 and finished(run):
-        write_record(record_path(table, *cell), build_record(run, table, spec, *cell))
-        print(f'== {task} {variant} seed {seed}: done in {minutes:.0f} min, record written', flush=True)
-        render(table, spec, ROOT)
+        write_record(record_path(*cell), build_record(run, table, grid[table], *cell[1:]))
+        print(f'== {cell_label(*cell)}: done in {minutes:.0f} min, record written', flush=True)
+        render(table, grid[table], ROOT)
     else:
-        print(f'== {task} {variant} seed {seed}: failed (exit {returncode}); see its log', file=sys.stderr, flush=True)
+        print(f'== {cell_label(*cell)}: failed (exit {returncode}); see its log', file=sys.stderr, flush=True)
 
 
 def next_cell(todo: list, minutes: dict, deadline: float | None, now: float):
@@ -302,8 +235,8 @@ def schedule(todo: list, minutes: dict, jobs: int, within: float) -> list:
     return chosen
 
 
-def run_grid(table: str, spec: dict, todo: list[tuple[str, str, int]], jobs: int, base_domain: int,
-             report_every: float = 300.0, minutes: dict | None = None, deadline: float | None = None) -> None:
+def run_grid(grid: dict, todo: list[Cell], jobs: int, base_domain: int, report_every: float = 300.0,
+             minutes: dict | None = None, deadline: float | None = None) -> None:
     """Run the cells ``jobs`` at a time on ROS domains of their own; write each record as its run finishes;
     say where each running cell stands every ``report_every`` s. With a ``deadline``, start only cells whose
     estimated ``minutes`` end before it, and stop when no cell left fits."""
@@ -313,19 +246,18 @@ def run_grid(table: str, spec: dict, todo: list[tuple[str, str, int]], jobs: int
             while free and (cell := next_cell(todo, minutes or {}, deadline, time.monotonic())):
                 todo.remove(cell)
                 domain = free.pop(0)
-                running[start_cell(table, spec, cell, domain)] = (cell, domain, time.monotonic())
+                running[start_cell(grid, cell, domain)] = (cell, domain, time.monotonic())
             time.sleep(2.0)
             for proc, (cell, domain, t0) in list(running.items()):
                 if proc.poll() is not None:
                     del running[proc]
                     free.append(domain)
-                    end_cell(table, spec, cell, proc.returncode, (time.monotonic() - t0) / 60)
+                    end_cell(grid, cell, proc.returncode, (time.monotonic() - t0) / 60)
             if running and time.monotonic() - reported >= report_every:
                 reported = time.monotonic()
-                for (task, variant, seed), _, t0 in running.values():
-                    run = run_path(table, task, variant, seed)
-                    print(f'   {task} {variant} seed {seed}, {(reported - t0) / 60:.0f} min: '
-                          f'{progress(run, spec["tasks"][task][1])}', flush=True)
+                for cell, _, t0 in running.values():
+                    print(f'   {cell_label(*cell)}, {(reported - t0) / 60:.0f} min: '
+                          f'{progress(run_path(*cell), budget_of(grid, cell))}', flush=True)
     except KeyboardInterrupt:          # each run saves its state and ends
         print('stopping: the runs save their state; the same command continues them', flush=True)
         if terminated:                 # a Ctrl-C reached the runs too; a SIGTERM reached only this process
@@ -339,9 +271,31 @@ def run_grid(table: str, spec: dict, todo: list[tuple[str, str, int]], jobs: int
               'runs them', flush=True)
 
 
+def table_todo(table: str, spec: dict, args) -> list[Cell]:
+    """The cells of one table that --tasks, --variants and --seeds choose and that have no current record.
+    Records and runs of other settings are set aside first; a run that finished but whose record is missing
+    (the command was stopped in between) only gets its record."""
+    chosen = cells(spec, args.tasks and args.tasks.split(','), args.variants and args.variants.split(','),
+                   args.seeds and [int(k) for k in args.seeds.split(',')])
+    for cell in chosen:
+        supersede_stale(table, spec, cell, args.dry_run)
+        fit_to_budget(table, spec, cell, args.dry_run)
+    todo = [(table, *c) for c in chosen if not done(read_json(record_path(table, *c)), spec, c[0])]
+    for cell in list(todo):
+        run, (task, variant) = run_path(*cell), cell[1:3]
+        config = read_json(run / 'config.json')
+        if finished(run) and current(config, spec, task) and config.get('rl_steps') == learner_rl_steps(
+                spec, task, variant):
+            write_record(record_path(*cell), build_record(run, table, spec, *cell[1:]))
+            todo.remove(cell)
+    print(f'{table}: {len(chosen) - len(todo)} of {len(chosen)} cells done; {len(todo)} to run '
+          f'({cpu_info().describe()})', flush=True)
+    return todo
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('table', choices=('table1', 'table2'))
+    parser.add_argument('tables', nargs='*', metavar='table', help='table1, table2; default: both')
     parser.add_argument('--jobs', type=int, default=2, help='runs at once, on ROS domains $ROS_DOMAIN_ID, +1, ...')
     parser.add_argument('--tasks', help='comma-separated; default: every task of the table')
     parser.add_argument('--variants', help='comma-separated; default: every variant of the table')
@@ -351,46 +305,35 @@ def main(argv=None) -> int:
     parser.add_argument('--dry-run', action='store_true', help='say which cells would run, and run none')
     parser.add_argument('--render', action='store_true', help='only render docs/<table>.md from the records')
     args = parser.parse_args(argv)
-    spec = load_grid(ROOT / 'results' / 'grid.yaml')[args.table]
+    if unknown := set(args.tables) - set(TABLES):
+        parser.error(f'no table {", ".join(sorted(unknown))}: the tables are {", ".join(TABLES)}')
+    tables, grid = args.tables or list(TABLES), load_grid(ROOT / 'results' / 'grid.yaml')
     if args.render:
-        print(render(args.table, spec, ROOT))
+        for table in tables:
+            print(render(table, grid[table], ROOT))
         return 0
-    chosen = cells(spec, args.tasks and args.tasks.split(','), args.variants and args.variants.split(','),
-                   args.seeds and [int(k) for k in args.seeds.split(',')])
-    for cell in chosen:
-        supersede_stale(args.table, spec, cell, args.dry_run)
-        fit_to_budget(args.table, spec, cell, args.dry_run)
-    todo = [c for c in chosen if not done(read_json(record_path(args.table, *c)), spec, c[0])]
-    # a run that finished but whose record is missing (the command was stopped in between) only needs one
-    for task, variant, seed in list(todo):
-        run = run_path(args.table, task, variant, seed)
-        config = read_json(run / 'config.json')
-        if finished(run) and current(config, spec, task) and config.get('rl_steps') == learner_rl_steps(
-                spec, task, variant):
-            write_record(record_path(args.table, task, variant, seed),
-                         build_record(run, args.table, spec, task, variant, seed))
-            todo.remove((task, variant, seed))
-    todo.sort(key=lambda c: run_order(args.table, spec, c))
-    print(f'{args.table}: {len(chosen) - len(todo)} of {len(chosen)} cells done; {len(todo)} to run '
-          f'({cpu_info().describe()})', flush=True)
-    started = {c: resumed_steps(run_path(args.table, *c)) for c in todo}
+    todo = sorted((c for table in tables for c in table_todo(table, grid[table], args)),
+                  key=lambda c: run_order(grid, c))
+    started = {c: resumed_steps(run_path(*c)) for c in todo}
     known, basis = rates(ROOT, cpu_info().record())
-    print('\n'.join(plan(spec, todo, known, args.jobs, started, basis)), flush=True)
-    minutes = {c: estimate_minutes(c[1], max(spec['tasks'][c[0]][1] - started[c], 0), known) for c in todo}
+    print('\n'.join(plan(grid, todo, known, args.jobs, started, basis)), flush=True)
+    minutes = {c: estimate_minutes(c[2], max(budget_of(grid, c) - started[c], 0), known) for c in todo}
     if args.within is not None:
         fit = schedule(todo, minutes, args.jobs, args.within)
         print(f'within {args.within:g} min, {len(fit)} of {len(todo)} cells would start'
-              + (': ' + ', '.join(f'{t} {v} seed {k}' for t, v, k in fit) if fit else ''), flush=True)
+              + (': ' + ', '.join(cell_label(*c) for c in fit) if fit else ''), flush=True)
     if args.dry_run or not todo:
-        render(args.table, spec, ROOT)
+        for table in tables:
+            render(table, grid[table], ROOT)
         return 0
     signal.signal(signal.SIGTERM, stop_on_sigterm)
     try:
-        run_grid(args.table, spec, todo, args.jobs, int(os.environ.get('ROS_DOMAIN_ID', '0')), minutes=minutes,
+        run_grid(grid, todo, args.jobs, int(os.environ.get('ROS_DOMAIN_ID', '0')), minutes=minutes,
                  deadline=None if args.within is None else time.monotonic() + 60 * args.within)
     except KeyboardInterrupt:
         return 130
     return 0
+
 
 if __name__ == '__main__':
     sys.exit(main())

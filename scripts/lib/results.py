@@ -26,6 +26,11 @@ def git_commit(root: Path) -> str:
         return 'unknown'
 
 
+def cell_label(table: str, task: str, variant: str, seed: int) -> str:
+    """How the grid names a cell when it speaks of it: 'table2 lift MAPLE seed 0'."""
+    return f'{table} {task} {variant} seed {seed}'
+
+
 def read_json(path: Path) -> dict:
     """A JSON file's object; {} where it is absent or torn (a run killed while writing it)."""
     try:

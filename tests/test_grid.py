@@ -268,27 +268,28 @@ def test_with_a_deadline_the_grid_starts_only_the_cells_that_fit_before_it(tmp_p
     assert 'no cell left fits in the time given: 2 remain' in capsys.readouterr().out
 
 
-def test_resumed_cells_run_first_then_the_largest_budgets(tmp_path, grid_root, capsys):
+def test_resumed_cells_run_first_then_erlap_s_then_the_largest_budgets(tmp_path, grid_root, capsys):
     spec = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')['table1']
     (grid.run_path('table1', 'lift', 'ERLAP', 1) / 'checkpoints').mkdir(parents=True)
     (grid.run_path('table1', 'lift', 'ERLAP', 1) / 'checkpoints' / 'learner.pt').write_bytes(b'')
-    assert grid.main(['table1', '--tasks', 'lift,nut_assembly,stack', '--variants', 'ERLAP', '--seeds', '0,1',
+    assert grid.main(['table1', '--tasks', 'lift,nut_assembly,stack', '--variants', 'ERLAP,MAPLE', '--seeds', '0,1',
                       '--dry-run']) == 0
     listed = [line.split(':')[0].strip() for line in capsys.readouterr().out.splitlines()[1:] if 'seed' in line]
-    assert listed == [f'table1 {cell}' for cell in ('lift ERLAP seed 1', 'nut_assembly ERLAP seed 0',
-                                                      'nut_assembly ERLAP seed 1', 'stack ERLAP seed 0',
-                                                      'stack ERLAP seed 1', 'lift ERLAP seed 0')]
+    assert listed == [f'table1 {cell}' for cell in (
+        'lift ERLAP seed 1', 'nut_assembly ERLAP seed 0', 'nut_assembly ERLAP seed 1', 'stack ERLAP seed 0',
+        'stack ERLAP seed 1', 'lift ERLAP seed 0', 'nut_assembly MAPLE seed 0', 'nut_assembly MAPLE seed 1',
+        'stack MAPLE seed 0', 'stack MAPLE seed 1', 'lift MAPLE seed 0', 'lift MAPLE seed 1')]
     assert spec['tasks']['nut_assembly'][1] > spec['tasks']['stack'][1] > spec['tasks']['lift'][1]
 
 
 def test_one_call_runs_both_tables_the_largest_budgets_first(tmp_path, grid_root, capsys):
     tables = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')
     assert tables['table2']['tasks']['stack'][1] > tables['table1']['tasks']['stack'][1]
-    assert grid.main(['--tasks', 'stack', '--variants', 'MAPLE', '--seeds', '0', '--dry-run']) == 0
+    assert grid.main(['--tasks', 'stack', '--variants', 'ERLAP', '--seeds', '0', '--dry-run']) == 0
     out = capsys.readouterr().out
     assert 'table1: 0 of 1 cells done; 1 to run' in out and 'table2: 0 of 1 cells done; 1 to run' in out
     listed = [line.split(':')[0].strip() for line in out.splitlines() if line.startswith('  ')]
-    assert listed == ['table2 stack MAPLE seed 0', 'table1 stack MAPLE seed 0']
+    assert listed == ['table2 stack ERLAP seed 0', 'table1 stack ERLAP seed 0']
     with pytest.raises(SystemExit):
         grid.main(['table3', '--dry-run'])
     assert 'no table table3: the tables are table1, table2' in capsys.readouterr().err

@@ -9,7 +9,7 @@ Every (table, task, variant, seed) cell is a ``scripts/train`` run in runs/<tabl
 one that finished leaves results/<table>/<task>/<variant>-seed<k>.json (cell_record.py) and no bag or
 checkpoint; every 5 minutes the command says where each running cell stands. Before it starts, it lists
 the cells to run with the wall time each should take at the rates of this CPU's records (of other CPUs'
-for a learner with none here). Cells that resume go first, then the largest budgets of either table. A
+for a learner with none here). Cells that resume go first, then ERLAP's, then the largest budgets. A
 cell with a record is done; one stopped part way resumes from its checkpoint; the command can be stopped
 at any moment (Ctrl-C or SIGTERM) and run again. A record or a run made with other learner params than
 grid.yaml now lays over its task, or with another cap L than the task's, is superseded: it moves to a
@@ -174,10 +174,11 @@ def budget_of(grid: dict, cell: Cell) -> int:
     return grid[cell[0]]['tasks'][cell[1]][1]
 
 
-def run_order(grid: dict, cell: Cell) -> tuple[bool, int]:
-    """Cells that resume first (their work is half done), then the largest budgets of either table: run two
-    at a time, the long cells start early and the short ones fill in, so the last slot frees sooner."""
-    return not resumes(run_path(*cell)), -budget_of(grid, cell)
+def run_order(grid: dict, cell: Cell) -> tuple[bool, int, int]:
+    """Cells that resume first (their work is half done); then by the variant's place in its table (ERLAP's
+    rows fill first); then the largest budgets: run two at a time, the long cells start early and the short
+    ones fill in, so the last slot frees sooner."""
+    return not resumes(run_path(*cell)), list(grid[cell[0]]['variants']).index(cell[2]), -budget_of(grid, cell)
 
 
 terminated = False

@@ -33,18 +33,13 @@ from compare import VARIANTS, finished, prepare
 from erlap_core.cpu import cpu_info
 from erlap_sim.tasks import TASKS
 from estimate import estimate_minutes, plan, rates, resumed_steps
-from render_table import cap_of, learner_params_of, load_grid, render
+from render_table import cap_of, learner_params_of, load_grid, render, seed_count
 
 from results import cell_label, read_episodes, read_json, resumes, total_env_steps
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLES = ('table1', 'table2')
 Cell = tuple[str, str, str, int]      # (table, task, variant, seed): a run of the grid
-
-
-def seed_count(spec: dict, task: str, variant: str) -> int:
-    """How many seeds a variant runs on a task: the variant's, unless grid.yaml asks more of that task."""
-    return spec.get('seeds_by_task', {}).get(task, {}).get(variant, spec['variants'][variant])
 
 
 def cells(spec: dict, tasks=None, variants=None, seeds=None) -> list[tuple[str, str, int]]:

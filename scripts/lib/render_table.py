@@ -49,6 +49,11 @@ def load_grid(path: Path = GRID) -> dict:
     return yaml.safe_load(path.read_text())
 
 
+def seed_count(spec: dict, task: str, variant: str) -> int:
+    """How many seeds a variant runs on a task: the variant's, unless grid.yaml asks more of that task."""
+    return spec.get('seeds_by_task', {}).get(task, {}).get(variant, spec['variants'][variant])
+
+
 def mean_std(values: list[float], digits: int = 1, unit: str = '') -> str:
     a = np.asarray(values, float)
     return f'{a.mean():,.{digits}f} ± {a.std():,.{digits}f}{unit}'
@@ -127,20 +132,25 @@ SUMMARY_VARIANTS = ('ERLAP', 'MAPLE', 'MAPLE+PER', 'SAC', 'TD3', 'TRAPs')
 OPERATORS = ('crossover', *(f'mutation_{kind}' for kind in MUTATION_KINDS))   # the evolver's, as origins name them
 
 
+def summary_cell(records: list[dict], task: str, variant: str, planned: bool) -> str:
+    rates = [x for _, x in goal.rates_of(records, task, variant)]
+    return f'{np.mean(rates):.0f} ({len(rates)})' if rates else ('—' if planned else '')
+
+
 def summary_table(grid: dict, root: Path = ROOT) -> list[str]:
-    """Every task of both tables as a row, evaluation success (%) as mean (seeds) per variant: the README's."""
-    lines = ['| task | reward | budget (env steps) | ' + ' | '.join(SUMMARY_VARIANTS) + " | the paper's ERLAP |",
-             '|---' * (len(SUMMARY_VARIANTS) + 4) + '|']
+    """Every task of both tables as a row, evaluation success (%) as mean (seeds) per variant: the README's.
+    The last column is this project's lever where a table runs one on the task (a variant not in the paper)."""
+    lines = ['| task | reward | budget (env steps) | ' + ' | '.join(SUMMARY_VARIANTS)
+             + " | ERLAP with a lever | the paper's ERLAP |", '|---' * (len(SUMMARY_VARIANTS) + 5) + '|']
     for table, spec in grid.items():
         records = read_records(root, table)
+        levers = [v for v in spec['variants'] if v not in SUMMARY_VARIANTS and v not in spec['paper']]
         for k, (task, (_, budget)) in enumerate(spec['tasks'].items()):
-            cells = []
-            for variant in SUMMARY_VARIANTS:
-                rates = [x for _, x in goal.rates_of(records, task, variant)]
-                cells.append(f'{np.mean(rates):.0f} ({len(rates)})' if rates else
-                             ('—' if variant in spec['variants'] else ''))
+            cells = [summary_cell(records, task, v, v in spec['variants']) for v in SUMMARY_VARIANTS]
+            lever = ', '.join(f'{v}: {summary_cell(records, task, v, True)}' for v in levers
+                              if seed_count(spec, task, v) or goal.rates_of(records, task, v))
             lines.append(f"| [{task}](docs/{table}.md) | {spec['reward_mode']} | {budget:,} | " + ' | '.join(cells)
-                         + f" | {spec['paper']['ERLAP'][k]:g} |")
+                         + f" | {lever} | {spec['paper']['ERLAP'][k]:g} |")
     return lines
 
 

@@ -4,9 +4,8 @@
 
 The reference computes the same losses (Eqs. 2-4, the same exact expectation over types) the way a
 direct reading of the paper would: one nn.Sequential per parameter network, and the critics called
-once per type in a Python loop. The batched implementation runs three times: in float32, with its
-products in bfloat16 (``sac.update_precision``), and in float32 with the critics' one-output layer as a
-batched matmul (what StackedLinear computes as a dot product instead). All run alternately in rounds, so
+once per type in a Python loop. The batched implementation runs twice: in float32 and with its
+products in bfloat16 (``sac.update_precision``). All run alternately in rounds, so
 machine noise hits them alike.
 """
 
@@ -20,7 +19,7 @@ from dataclasses import replace
 import torch
 from erlap_core.cpu import machine_line
 from erlap_core.experience import ActionSpace
-from erlap_learner.policies import StackedLinear, parameter_mask
+from erlap_learner.policies import parameter_mask
 from erlap_learner.sac import Batch, HierarchicalSAC, SACConfig, resolve_precision
 from torch import nn
 from torch.nn import functional as F
@@ -107,19 +106,6 @@ class LoopSAC:
                 t.lerp_(c, self.config.tau)
 
 
-class MatmulHead(StackedLinear):
-    """A stacked layer that computes even a one-output layer as a batched matmul."""
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return torch.baddbmm(self.bias, x, self.weight)
-
-
-def with_matmul_head(agent: HierarchicalSAC) -> HierarchicalSAC:
-    for critic in (agent.critic, agent.critic_target):
-        critic.net.layers[-1].__class__ = MatmulHead
-    return agent
-
-
 def batch(obs_dim: int, space: ActionSpace, size: int) -> Batch:
     types = torch.randint(0, space.n_types, (size,))
     params = (torch.rand(size, space.max_dim) * 2 - 1) * parameter_mask(space)[types]
@@ -168,7 +154,6 @@ def main() -> None:
     impls = {
         'batched, float32': HierarchicalSAC(args.obs, space, config).update,
         'batched, bf16 update': HierarchicalSAC(args.obs, space, replace(config, update_precision='bfloat16')).update,
-        'batched, f32, matmul head': with_matmul_head(HierarchicalSAC(args.obs, space, config)).update,
         'per-type loop reference': LoopSAC(args.obs, space, config).update,
     }
     products = {str(dt).removeprefix('torch.'): matmul_gflops(args.hidden, dt)

@@ -83,10 +83,6 @@ class StackedLinear(nn.Module):
         nn.init.uniform_(self.bias, -bound, bound)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        if self.weight.shape[-1] == 1:
-            # one output (the critics' last layer): a dot product per row. A batched matmul with one output
-            # column, and its backward (an outer product), take slow paths on the CPU: ~7 % of an update.
-            return (x * self.weight.transpose(1, 2)).sum(-1, keepdim=True) + self.bias
         return torch.baddbmm(self.bias, x, self.weight)
 
 

@@ -111,7 +111,7 @@ def test_the_grid_runs_only_cells_without_a_record(tmp_path, grid_root, capsys):
     fake_run(tmp_path / 'runs' / 'table1' / 'lift' / 'ERLAP-seed1', rl_steps=steps)
     fake_run(tmp_path / 'other')
     cell_record.write_record(tmp_path / 'results' / 'table1' / 'lift' / 'ERLAP-seed0.json',
-                      cell_record.build_record(tmp_path / 'other', 'table1', spec, 'lift', 'ERLAP', 0))
+                             cell_record.build_record(tmp_path / 'other', 'table1', spec, 'lift', 'ERLAP', 0))
     assert grid.main(['table1', '--tasks', 'lift', '--variants', 'ERLAP', '--seeds', '0,1,2', '--dry-run']) == 0
     out = capsys.readouterr().out
     assert '2 of 3 cells done; 1 to run' in out and 'lift ERLAP seed 2' in out
@@ -154,7 +154,7 @@ def test_a_cell_made_with_other_learner_params_is_superseded_and_runs_again(tmp_
     cell_record.write_record(grid.record_path('table1', 'stack', 'ERLAP', 0), old)
     fake_run(tmp_path / 'runs' / 'table1' / 'stack' / 'ERLAP-seed1')
     cell_record.write_record(grid.record_path('table1', 'stack', 'ERLAP', 2),
-                      cell_record.build_record(tmp_path / 'other', 'table1', spec, 'stack', 'ERLAP', 2))
+                             cell_record.build_record(tmp_path / 'other', 'table1', spec, 'stack', 'ERLAP', 2))
     assert grid.main(['table1', '--tasks', 'stack', '--variants', 'ERLAP', '--dry-run']) == 0
     out = capsys.readouterr().out
     assert '1 of 3 cells done; 2 to run' in out
@@ -186,7 +186,7 @@ def test_a_raised_budget_continues_finished_runs_from_their_checkpoints(tmp_path
         if seed < 2:
             record = cell_record.build_record(runs / f'ERLAP-seed{seed}', 'table1', spec, 'lift', 'ERLAP', seed)
             cell_record.write_record(grid.record_path('table1', 'lift', 'ERLAP', seed),
-                              record | {'budget_env_steps': budget // 2 if seed == 0 else budget})
+                                     record | {'budget_env_steps': budget // 2 if seed == 0 else budget})
     started = []
     monkeypatch.setattr(grid, 'run_grid', lambda tables, todo, jobs, domain, **_: started.extend(todo))
     assert grid.main(['table1', '--tasks', 'lift', '--variants', 'ERLAP', '--seeds', '0,1,2']) == 0

@@ -48,6 +48,11 @@ def estimate_minutes(variant: str, budget: int, known: dict[str, float]) -> floa
     return budget / rate if rate else None
 
 
+def budget_of(grid: dict, cell: tuple[str, str, str, int]) -> int:
+    """A (table, task, variant, seed) cell's total env steps: its task's budget in its table."""
+    return grid[cell[0]]['tasks'][cell[1]][1]
+
+
 def resumed_steps(run: Path) -> int:
     """Total env steps a stopped cell already holds (0 where it starts afresh): a resume runs only the rest."""
     if not resumes(run):
@@ -63,7 +68,7 @@ def plan(grid: dict, todo: list[tuple[str, str, str, int]], known: dict[str, flo
     ``basis`` says whose rates."""
     lines, total, unknown = [], 0.0, 0
     for cell in todo:
-        budget = grid[cell[0]]['tasks'][cell[1]][1]
+        budget = budget_of(grid, cell)
         held = (started or {}).get(cell, 0)
         minutes = estimate_minutes(cell[2], max(budget - held, 0), known)
         total, unknown = total + (minutes or 0.0), unknown + (minutes is None)

@@ -32,7 +32,7 @@ from cell_record import build_record, write_record
 from compare import VARIANTS, finished, prepare
 from erlap_core.cpu import cpu_info
 from erlap_sim.tasks import TASKS
-from estimate import estimate_minutes, plan, rates, resumed_steps
+from estimate import budget_of, estimate_minutes, plan, rates, resumed_steps
 from render_table import cap_of, learner_params_of, load_grid, render, seed_count
 
 from results import cell_label, read_episodes, read_json, resumes, total_env_steps
@@ -162,11 +162,6 @@ def progress(run: Path, budget: int, window: int = 100) -> str:
     left = f', ~{(budget - steps) * seconds / pace / 60:.0f} min left' if seconds > 0 and pace > 0 else ''
     return (f'{steps:,} of {budget:,} env steps ({steps / budget:.0%}), training success '
             f'{sum(recent) / len(recent):.0%} over the last {len(recent)} episodes' + (left if steps < budget else ''))
-
-
-def budget_of(grid: dict, cell: Cell) -> int:
-    """A cell's total env steps: its task's budget in its table."""
-    return grid[cell[0]]['tasks'][cell[1]][1]
 
 
 def run_order(grid: dict, cell: Cell) -> tuple[bool, int, int]:

@@ -262,7 +262,7 @@ def run_grid(grid: dict, todo: list[Cell], jobs: int, base_domain: int, report_e
               'runs them', flush=True)
 
 
-def table_todo(table: str, spec: dict, args) -> list[Cell]:
+def table_todo(table: str, spec: dict, args, cpu: str) -> list[Cell]:
     """The cells of one table that --tasks, --variants and --seeds choose and that have no current record.
     Records and runs of other settings are set aside first; a run that finished but whose record is missing
     (the command was stopped in between) only gets its record."""
@@ -280,7 +280,7 @@ def table_todo(table: str, spec: dict, args) -> list[Cell]:
             write_record(record_path(*cell), build_record(run, table, spec, *cell[1:]))
             todo.remove(cell)
     print(f'{table}: {len(chosen) - len(todo)} of {len(chosen)} cells done; {len(todo)} to run '
-          f'({cpu_info().describe()})', flush=True)
+          f'({cpu})', flush=True)
     return todo
 
 
@@ -303,10 +303,11 @@ def main(argv=None) -> int:
         for table in tables:
             print(render(table, grid[table], ROOT))
         return 0
-    todo = sorted((c for table in tables for c in table_todo(table, grid[table], args)),
+    cpu = cpu_info()
+    todo = sorted((c for table in tables for c in table_todo(table, grid[table], args, cpu.describe())),
                   key=lambda c: run_order(grid, c))
     started = {c: resumed_steps(run_path(*c)) for c in todo}
-    known, basis = rates(ROOT, cpu_info().record())
+    known, basis = rates(ROOT, cpu.record())
     print('\n'.join(plan(grid, todo, known, args.jobs, started, basis)), flush=True)
     minutes = {c: estimate_minutes(c[2], max(budget_of(grid, c) - started[c], 0), known) for c in todo}
     if args.within is not None:

@@ -201,6 +201,22 @@ def test_train_refuses_a_domain_where_another_run_is(launch, tmp_path):
     assert not (tmp_path / 'run').exists()                   # nothing started, nothing written
 
 
+def test_train_runs_a_task_for_its_budget_in_the_paper_s_tables():
+    from compare import VARIANTS
+    from render_table import load_grid
+    from train import OTHER_TASKS_RL_STEPS, parse_args
+    tables = load_grid()
+    stack, drawer = tables['table1']['tasks']['stack'][1], tables['table2']['tasks']['put_into_drawer'][1]
+    assert parse_args(['--task', 'stack']).rl_steps == stack // 2           # the evolver runs the other half
+    assert parse_args(['--task', 'stack', *VARIANTS['MAPLE'][0]]).rl_steps == stack
+    assert parse_args(['--task', 'put_into_drawer', '--reward-mode', 'sparse']).rl_steps == drawer // 2
+    assert parse_args(['--task', 'stack', '--reward-mode', 'sparse', *VARIANTS['TRAPs'][0]]).rl_steps == \
+        tables['table2']['tasks']['stack'][1]                               # sparse+ltl: Table 2's budget
+    assert parse_args(['--task', 'reach']).rl_steps == OTHER_TASKS_RL_STEPS   # in neither table
+    assert parse_args(['--task', 'put_into_drawer']).rl_steps == OTHER_TASKS_RL_STEPS   # Table 2 runs it sparse
+    assert parse_args(['--task', 'stack', '--rl-steps', '7']).rl_steps == 7
+
+
 def test_every_variant_of_compare_parses_and_has_a_colour_of_its_own():
     from compare import COLORS, VARIANTS
     from train import parse_args

@@ -14,15 +14,13 @@ from pathlib import Path
 import efficiency
 import goal
 import numpy as np
-import yaml
 from compare import COLORS, VARIANTS
 from erlap_core.experience import MAX_EXECUTION_LENGTH
 from erlap_evolver.operators import KINDS as MUTATION_KINDS
 
-from results import read_records
+from results import load_grid, read_records
 
 ROOT = Path(__file__).resolve().parents[2]
-GRID = ROOT / 'results' / 'grid.yaml'
 # absorbing_success.yaml set sac.success_reward 0.13 before that became the task's own default
 # (Task.success_reward) on the four tasks grid.yaml laid it over; records and runs made with it match the defaults.
 DEFAULTS_NOW = {'absorbing_success.yaml': 0.13}
@@ -43,10 +41,6 @@ def success_reward_of(record: dict) -> float:
     if record.get('success_reward') is not None:
         return record['success_reward']
     return max([DEFAULTS_NOW.get(Path(p).name, 0.0) for p in record.get('learner_params') or []], default=0.0)
-
-
-def load_grid(path: Path = GRID) -> dict:
-    return yaml.safe_load(path.read_text())
 
 
 def seed_count(spec: dict, task: str, variant: str) -> int:

@@ -7,7 +7,10 @@ import json
 import subprocess
 from pathlib import Path
 
+import yaml
 from erlap_learner.episode_log import read_episode_log
+
+GRID = Path(__file__).resolve().parents[2] / 'results' / 'grid.yaml'   # the paper's tables, as grids of runs
 
 # what scripts/reproduce itself writes into the clone while its runs go: not a change of the code they run
 RENDERED = (':!docs', ':!README.md', ':!results')
@@ -24,6 +27,10 @@ def git_commit(root: Path) -> str:
         return (head + ('+changes' if changed else '')) or 'unknown'
     except OSError:
         return 'unknown'
+
+
+def load_grid(path: Path = GRID) -> dict:
+    return yaml.safe_load(path.read_text())
 
 
 def cell_label(table: str, task: str, variant: str, seed: int) -> str:

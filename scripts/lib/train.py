@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 
 import graph
+from compare import VARIANTS
 from erlap_core.cpu import cpu_info
 from erlap_core.experience import LTL_GUIDANCE, TASK_CAP
 from erlap_evolver.frames import GENE_FRAMES
@@ -29,6 +30,7 @@ from erlap_sim.tasks import TASKS
 
 from results import (
     git_commit,
+    load_grid,
     plot_learning_curve,
     read_episodes,
     read_json,
@@ -38,6 +40,7 @@ from results import (
 
 ROOT = graph.ROOT
 ERLAP_NODES = ('sim', 'learner', 'evolver', 'recorder')
+OTHER_TASKS_RL_STEPS = 20000     # for a task neither of the paper's tables runs (reach, ...)
 
 
 class Supervisor:
@@ -138,6 +141,17 @@ def erlap_nodes_running(discovery_s: float = 4.0) -> list[str]:
         rclpy.shutdown()
 
 
+def table_rl_steps(task: str, reward_mode: str, with_evolver: bool) -> int:
+    """The learner's RL primitives in the task's cell of the paper's tables (results/grid.yaml), so that a plain
+    ``scripts/train --task stack`` is the table's run: the whole budget of env steps without the evolver, the
+    learner's share of it with the evolver (which runs the rest)."""
+    budgets = {spec['reward_mode']: spec['tasks'] for spec in load_grid().values()}
+    budget = budgets.get(reward_mode.removesuffix(LTL_GUIDANCE), {}).get(task)
+    if budget is None:
+        return OTHER_TASKS_RL_STEPS
+    return int(budget[1] * (VARIANTS['ERLAP'][1] if with_evolver else 1.0))
+
+
 def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(description='Train ERLAP: sim, learner and evolver nodes, then evaluate.')
     parser.add_argument('--task', default='lift')
@@ -145,8 +159,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument('--ltl', action='store_true',
                         help="TRAPs' guidance: the task's LTL formula, progressed, in the observation and the reward "
                              '(reward mode <mode>+ltl)')
-    parser.add_argument('--rl-steps', type=int, default=20000,
-                        help="the learner's RL primitives (default 20000); the evolver's env steps come on top")
+    parser.add_argument('--rl-steps', type=int,
+                        help="the learner's RL primitives; the evolver's env steps come on top (default: the task's "
+                             f"budget in the paper's tables, results/grid.yaml; {OTHER_TASKS_RL_STEPS} elsewhere)")
     parser.add_argument('--minutes', type=float, default=0.0,
                         help='wall-clock budget: stop the nodes after this many minutes (0 = none)')
     parser.add_argument('--learner-params', action='append', default=[], metavar='YAML',
@@ -180,6 +195,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     args = parser.parse_args(argv)
     if args.ltl and not args.reward_mode.endswith(LTL_GUIDANCE):
         args.reward_mode += LTL_GUIDANCE
+    if args.rl_steps is None:
+        args.rl_steps = table_rl_steps(args.task, args.reward_mode, with_evolver=not args.no_evolver)
     if args.task in TASKS:         # config.json names the cap the run had (an unknown task: the sim says so)
         args.max_length = resolve_cap(args.task, args.max_length)
     return args

@@ -141,8 +141,8 @@ def summary_table(grid: dict, root: Path = ROOT) -> list[str]:
         levers = [v for v in spec['variants'] if v not in SUMMARY_VARIANTS and v not in spec['paper']]
         for k, (task, (_, budget)) in enumerate(spec['tasks'].items()):
             cells = [summary_cell(records, task, v, v in spec['variants']) for v in SUMMARY_VARIANTS]
-            lever = ', '.join(f'{v}: {summary_cell(records, task, v, True)}' for v in levers
-                              if seed_count(spec, task, v) or goal.rates_of(records, task, v))
+            lever = ', '.join(f'{v}: {c}' for v in levers        # a lever shows where it runs or ran
+                              if (c := summary_cell(records, task, v, seed_count(spec, task, v) > 0)))
             lines.append(f"| [{task}](docs/{table}.md) | {spec['reward_mode']} | {budget:,} | " + ' | '.join(cells)
                          + f" | {lever} | {spec['paper']['ERLAP'][k]:g} |")
     return lines

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import random
+import shutil
 import signal
 import subprocess
 import sys
@@ -81,3 +82,16 @@ def ros():
     yield client
     client.close()
 
+
+
+@pytest.fixture
+def grid_root(tmp_path, monkeypatch):
+    """A clone in miniature for scripts/reproduce to work in: results/grid.yaml (the real one) and docs/."""
+    import grid
+    import render_table
+    (tmp_path / 'results').mkdir()
+    shutil.copy(ROOT / 'results' / 'grid.yaml', tmp_path / 'results' / 'grid.yaml')
+    (tmp_path / 'docs').mkdir()
+    for module in (grid, render_table):
+        monkeypatch.setattr(module, 'ROOT', tmp_path)
+    return tmp_path

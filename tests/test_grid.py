@@ -93,17 +93,6 @@ def test_the_first_success_renders_per_cell_and_per_task(tmp_path):
     assert render_table.first_success_row('ERLAP', spec, [record]) == '| ERLAP | ? | — |'
 
 
-@pytest.fixture
-def grid_root(tmp_path, monkeypatch):
-    """A clone in miniature for the grid to work in: results/grid.yaml (the real one) and docs/."""
-    (tmp_path / 'results').mkdir()
-    shutil.copy(ROOT / 'results' / 'grid.yaml', tmp_path / 'results' / 'grid.yaml')
-    (tmp_path / 'docs').mkdir()
-    for module in (grid, render_table):
-        monkeypatch.setattr(module, 'ROOT', tmp_path)
-    return tmp_path
-
-
 def test_the_grid_runs_only_cells_without_a_record(tmp_path, grid_root, capsys):
     # seed 0 has a record; seed 1 finished but the command stopped before writing it; seed 2 never ran
     spec = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')['table1']

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 from erlap_core.experience import TASK_CAP
 
-from results import read_json, resumes
+from results import RunInUse, read_json, resumes, run_holder
 
 ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = {  # name -> (scripts/train options, share of the total steps the learner runs)
@@ -96,9 +96,9 @@ def main(argv=None) -> int:
         todo = [(name, seed) for name, seed in runs if not finished(out / f'{name}-seed{seed}')]
         try:
             earlier = {job: earlier_run(out / f'{job[0]}-seed{job[1]}', job[0], args) for job in todo}
-        except ValueError as e:
+            jobs = [(name, seed, prepare(out / f'{name}-seed{seed}', earlier[name, seed])) for name, seed in todo]
+        except (ValueError, RunInUse) as e:
             parser.error(str(e))
-        jobs = [(name, seed, prepare(out / f'{name}-seed{seed}', earlier[name, seed])) for name, seed in todo]
         try:
             run_all(jobs, out, args, base_domain)
         except KeyboardInterrupt:
@@ -149,7 +149,9 @@ def earlier_run(run: Path, name: str, args) -> Path | None:
 def prepare(run: Path, earlier: Path | None) -> bool:
     """Get ``run`` ready to start; True if it resumes. A run stopped with a checkpoint resumes; a run of
     --extend is copied in and resumes; anything else left in ``run`` (a run killed before its first
-    checkpoint) is removed and the run starts anew."""
+    checkpoint) is removed and the run starts anew. A run another process runs now is left alone: RunInUse."""
+    if (holder := run_holder(run)) is not None:
+        raise RunInUse(f'{run} is being run by process {holder}')
     if resumes(run):
         return True
     shutil.rmtree(run, ignore_errors=True)

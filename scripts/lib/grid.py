@@ -11,10 +11,12 @@ checkpoint; every 5 minutes the command says where each running cell stands. Bef
 the cells to run with the wall time each should take at the rates of this CPU's records (of other CPUs'
 for a learner with none here). Cells that resume go first, then ERLAP's, then the largest budgets. A
 cell with a record is done; one stopped part way resumes from its checkpoint; the command can be stopped
-at any moment (Ctrl-C or SIGTERM) and run again. A record or a run made with other learner params than
-grid.yaml now lays over its task, or with another cap L than the task's, is superseded: it moves to a
-superseded/ folder beside it (the rendered table lists it apart) and the cell runs again. So is a record
-of another budget; a finished run of a smaller budget then continues from its checkpoint.
+at any moment (Ctrl-C or SIGTERM) and run again. A cell that another process runs now (a second
+scripts/reproduce, or scripts/train in its run directory, which holds it) is left to it. A record or a
+run made with other learner params than grid.yaml now lays over its task, or with another cap L than the
+task's, is superseded: it moves to a superseded/ folder beside it (the rendered table lists it apart) and
+the cell runs again. So is a record of another budget; a finished run of a smaller budget then continues
+from its checkpoint.
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ from erlap_sim.tasks import TASKS
 from estimate import budget_of, estimate_minutes, plan, rates, resumed_steps
 from render_table import cap_of, learner_params_of, load_grid, render, seed_count
 
-from results import cell_label, read_episodes, read_json, resumes, total_env_steps
+from results import RunInUse, cell_label, read_episodes, read_json, resumes, run_holder, total_env_steps
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLES = ('table1', 'table2')
@@ -180,11 +182,16 @@ def stop_on_sigterm(signum, frame) -> None:
     raise KeyboardInterrupt
 
 
-def start_cell(grid: dict, cell: Cell, domain: int) -> subprocess.Popen:
-    """Start (or resume) a cell's run on ``domain``, its output appended to the log beside its run directory."""
+def start_cell(grid: dict, cell: Cell, domain: int) -> subprocess.Popen | None:
+    """Start (or resume) a cell's run on ``domain``, its output appended to the log beside its run directory;
+    None where another process runs it now."""
     table, task, variant, seed = cell
     run = run_path(*cell)
-    resume = prepare(run, None)
+    try:
+        resume = prepare(run, None)
+    except RunInUse as busy:          # started elsewhere since this call planned it
+        print(f'== {cell_label(*cell)}: skipped, {busy}', flush=True)
+        return None
     run.parent.mkdir(parents=True, exist_ok=True)
     log = run.parent / f'{cell_name(variant, seed)}.log'
     print(f'== {cell_label(*cell)}: {"resumed" if resume else "started"} on ROS domain {domain}'
@@ -237,7 +244,10 @@ def run_grid(grid: dict, todo: list[Cell], jobs: int, base_domain: int, report_e
             while free and (cell := next_cell(todo, minutes or {}, deadline, time.monotonic())):
                 todo.remove(cell)
                 domain = free.pop(0)
-                running[start_cell(grid, cell, domain)] = (cell, domain, time.monotonic())
+                if (proc := start_cell(grid, cell, domain)) is None:
+                    free.insert(0, domain)
+                else:
+                    running[proc] = (cell, domain, time.monotonic())
             time.sleep(2.0)
             for proc, (cell, domain, t0) in list(running.items()):
                 if proc.poll() is not None:
@@ -268,6 +278,10 @@ def table_todo(table: str, spec: dict, args, cpu: str) -> list[Cell]:
     (the command was stopped in between) only gets its record."""
     chosen = cells(spec, args.tasks and args.tasks.split(','), args.variants and args.variants.split(','),
                    args.seeds and [int(k) for k in args.seeds.split(',')])
+    for cell in list(chosen):         # another grid or scripts/train runs it: not this call's to touch
+        if (holder := run_holder(run_path(table, *cell))) is not None:
+            print(f'  {cell_label(table, *cell)}: running in process {holder}, left to it', flush=True)
+            chosen.remove(cell)
     for cell in chosen:
         supersede_stale(table, spec, cell, args.dry_run)
         fit_to_budget(table, spec, cell, args.dry_run)

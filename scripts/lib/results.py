@@ -3,8 +3,11 @@ how the bag and the final replay buffer D account for each other."""
 
 from __future__ import annotations
 
+import fcntl
 import json
+import os
 import subprocess
+import time
 from pathlib import Path
 
 import yaml
@@ -50,6 +53,48 @@ def read_records(root: Path, table: str = 'table*') -> list[dict]:
     """The committed records of a grid table (or of every table), in path order; the superseded ones below
     each task's ``superseded/`` are not among them."""
     return [json.loads(p.read_text()) for p in sorted((root / 'results').glob(f'{table}/*/*.json'))]
+
+
+RUN_LOCK = 'running.lock'     # in a run directory: held by the scripts/train that runs it
+
+
+class RunInUse(RuntimeError):
+    """Another process runs this run directory: a second writer would corrupt it, a clean-up delete it."""
+
+
+def hold_run(run: Path):
+    """Take ``run`` for this process (scripts/train) while the returned file stays open. The lock is the
+    kernel's (flock), so it ends with the process however that ends, kill -9 included: no stale lock."""
+    run.mkdir(parents=True, exist_ok=True)
+    lock = open(run / RUN_LOCK, 'a+')
+    for _ in range(10):          # a run_holder probe holds the lock for an instant: try again
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            break
+        except BlockingIOError:
+            time.sleep(0.05)
+    else:
+        lock.seek(0)
+        holder = lock.read().strip() or '?'
+        lock.close()
+        raise RunInUse(f'{run} is being run by process {holder}; wait for it to end, or stop it')
+    lock.truncate(0)
+    lock.write(f'{os.getpid()}\n')
+    lock.flush()
+    return lock
+
+
+def run_holder(run: Path) -> str | None:
+    """The process id of the scripts/train that runs ``run`` now, or None where none does."""
+    try:
+        with open(run / RUN_LOCK) as lock:
+            try:
+                fcntl.flock(lock, fcntl.LOCK_SH | fcntl.LOCK_NB)
+            except BlockingIOError:
+                return lock.read().strip() or '?'
+    except FileNotFoundError:
+        pass
+    return None
 
 
 def resumes(run: Path) -> bool:

@@ -29,7 +29,9 @@ from erlap_sim.env import resolve_cap
 from erlap_sim.tasks import TASKS
 
 from results import (
+    RunInUse,
     git_commit,
+    hold_run,
     load_grid,
     plot_learning_curve,
     read_episodes,
@@ -290,6 +292,17 @@ def main(argv=None) -> int:
               file=sys.stderr)
         return 2
     run = Path(args.run_dir or ROOT / 'runs' / f'{args.task}-{args.reward_mode}-{time.strftime("%Y%m%d-%H%M%S")}')
+    try:
+        lock = hold_run(run)      # another scripts/train or a grid's clean-up keeps off the run until it ends
+    except RunInUse as busy:
+        print(busy, file=sys.stderr)
+        return 2
+    with lock:
+        return train_in(run, args)
+
+
+def train_in(run: Path, args) -> int:
+    """The run itself: its config, its nodes until they end, then evaluation and summary."""
     logs = run / 'logs'
     logs.mkdir(parents=True, exist_ok=True)
     record = {**vars(args), 'commit': git_commit(ROOT), 'cpu': cpu_info().record()}

@@ -83,7 +83,6 @@ def ros():
     client.close()
 
 
-
 @pytest.fixture
 def grid_root(tmp_path, monkeypatch):
     """A clone in miniature for scripts/reproduce to work in: results/grid.yaml (the real one) and docs/."""

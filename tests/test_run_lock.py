@@ -23,8 +23,9 @@ HOLDER = ('import sys, time\n'
 
 
 @pytest.fixture
-def held(tmp_path):
-    """Hold a run directory from another process, as a running scripts/train does; yields (run, process)."""
+def held():
+    """``hold(run)`` holds a run directory from another process, as a running scripts/train does, and returns
+    that process; every one is killed after the test."""
     def hold(run: Path) -> subprocess.Popen:
         proc = subprocess.Popen([sys.executable, '-c', HOLDER, str(run)], stdout=subprocess.PIPE, text=True)
         assert proc.stdout.readline().strip() == 'held'

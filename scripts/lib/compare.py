@@ -151,7 +151,7 @@ def prepare(run: Path, earlier: Path | None) -> bool:
     --extend is copied in and resumes; anything else left in ``run`` (a run killed before its first
     checkpoint) is removed and the run starts anew. A run another process runs now is left alone: RunInUse."""
     if (holder := run_holder(run)) is not None:
-        raise RunInUse(f'{run} is being run by process {holder}')
+        raise RunInUse(run, holder)
     if resumes(run):
         return True
     shutil.rmtree(run, ignore_errors=True)

@@ -61,6 +61,9 @@ RUN_LOCK = 'running.lock'     # in a run directory: held by the scripts/train th
 class RunInUse(RuntimeError):
     """Another process runs this run directory: a second writer would corrupt it, a clean-up delete it."""
 
+    def __init__(self, run: Path, holder: str):
+        super().__init__(f'{run} is being run by process {holder}; wait for it to end, or stop it')
+
 
 def hold_run(run: Path):
     """Take ``run`` for this process (scripts/train) while the returned file stays open. The lock is the
@@ -77,7 +80,7 @@ def hold_run(run: Path):
         lock.seek(0)
         holder = lock.read().strip() or '?'
         lock.close()
-        raise RunInUse(f'{run} is being run by process {holder}; wait for it to end, or stop it')
+        raise RunInUse(run, holder)
     lock.truncate(0)
     lock.write(f'{os.getpid()}\n')
     lock.flush()

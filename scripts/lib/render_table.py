@@ -116,11 +116,7 @@ def cell_line(r: dict) -> str:
     commit = f"{started['commit']}, then {r['commit']}" if resumed_on else r['commit']
     if started.get('cpu') and r.get('cpu') and started['cpu']['model'] != r['cpu']['model']:
         cpu = f"{started['cpu']['model']}, then {cpu}"
-    variant = r['variant']
-    if 'train_options' in r and r['train_options'] != VARIANTS.get(variant, ([],))[0]:   # made before a default
-        made = f"`{' '.join(r['train_options'])}`" if r['train_options'] else "its commit's defaults"   # changed
-        variant += f' ({made})'
-    return (f"| {r['task']} | {variant} | {r['seed']} | {100 * e['success_rate']:.0f} % | {first_success(r)} | "
+    return (f"| {r['task']} | {r['variant']} | {r['seed']} | {100 * e['success_rate']:.0f} % | {first_success(r)} | "
             f"{to90} | {sources} (total {steps['total']:,}) | {r['wall_minutes']:.0f} min | {commit} | {cpu}, "
             f"{r.get('update_precision') or '?'} |")
 
@@ -137,18 +133,18 @@ def summary_cell(records: list[dict], task: str, variant: str, planned: bool) ->
 
 def summary_table(grid: dict, root: Path = ROOT) -> list[str]:
     """Every task of both tables as a row, evaluation success (%) as mean (seeds) per variant: the README's.
-    The last column is ERLAP at other settings where a table runs them on the task (variants not in the paper)."""
+    The last column is this project's lever where a table runs one on the task (a variant not in the paper)."""
     lines = ['| task | reward | budget (env steps) | ' + ' | '.join(SUMMARY_VARIANTS)
-             + " | ERLAP, other settings | the paper's ERLAP |", '|---' * (len(SUMMARY_VARIANTS) + 5) + '|']
+             + " | ERLAP with a lever | the paper's ERLAP |", '|---' * (len(SUMMARY_VARIANTS) + 5) + '|']
     for table, spec in grid.items():
         records = read_records(root, table)
-        others = [v for v in spec['variants'] if v not in SUMMARY_VARIANTS and v not in spec['paper']]
+        levers = [v for v in spec['variants'] if v not in SUMMARY_VARIANTS and v not in spec['paper']]
         for k, (task, (_, budget)) in enumerate(spec['tasks'].items()):
             cells = [summary_cell(records, task, v, v in spec['variants']) for v in SUMMARY_VARIANTS]
-            other = ', '.join(f'{v}: {c}' for v in others        # shown where it runs or ran
+            lever = ', '.join(f'{v}: {c}' for v in levers        # a lever shows where it runs or ran
                               if (c := summary_cell(records, task, v, seed_count(spec, task, v) > 0)))
             lines.append(f"| [{task}](docs/{table}.md) | {spec['reward_mode']} | {budget:,} | " + ' | '.join(cells)
-                         + f" | {other} | {spec['paper']['ERLAP'][k]:g} |")
+                         + f" | {lever} | {spec['paper']['ERLAP'][k]:g} |")
     return lines
 
 
@@ -270,9 +266,7 @@ def cells_section(table: str, tasks: list[str], records: list[dict], root: Path)
             'commit | CPU, update precision |')
     lines = ['', '## Cells', '', 'First success: total env steps when the first episode that reached the goal ended, '
              'and who ran it (from the bag; ? where the record predates that count). To 90 %: total env steps at '
-             'which the last 100 RL training episodes first reached 90 % success. A variant with options in '
-             'brackets was run with them (or with its commit\'s defaults), the same settings under another name '
-             'before a default changed.', '', head, '|---' * 10 + '|']
+             'which the last 100 RL training episodes first reached 90 % success.', '', head, '|---' * 10 + '|']
     order = {t: k for k, t in enumerate(tasks)}
     lines += [cell_line(r) for r in sorted(records, key=lambda r: (order.get(r['task'], 99), r['variant'], r['seed']))]
     superseded = [json.loads(p.read_text()) for p in sorted((root / 'results' / table).glob('*/superseded/*.json'))]

@@ -24,7 +24,7 @@ from compare import VARIANTS
 from erlap_core.cpu import cpu_info
 from erlap_core.experience import LTL_GUIDANCE, TASK_CAP
 from erlap_evolver.frames import GENE_FRAMES
-from erlap_evolver.population import AUTO_RANK, RANKS
+from erlap_evolver.population import RANKS
 from erlap_sim.env import resolve_cap
 from erlap_sim.tasks import TASKS
 
@@ -173,9 +173,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     # these two default to the evolver's params (evolver.yaml, then any --evolver-params file)
     parser.add_argument('--gene-frame', choices=GENE_FRAMES,
                         help="the evolver's genes: object (relative to the scene elements) or world (the paper's)")
-    parser.add_argument('--rank', choices=(*RANKS, AUTO_RANK),
+    parser.add_argument('--rank', choices=RANKS,
                         help="what P_s keeps: the fittest (the paper's), success rate first, or the fittest with ties "
-                             "broken by novelty; auto: novelty under a sparse reward, else fitness")
+                             "broken by novelty")
     parser.add_argument('--max-length', type=int, default=TASK_CAP,
                         help="cap L on the execution length (default: the task's own)")
     parser.add_argument('--seed', type=int, default=0)

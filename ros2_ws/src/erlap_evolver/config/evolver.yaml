@@ -22,11 +22,10 @@
                                       # decoded against the observation before each primitive; world: the paper's
     anchor_rule: nearest_xy           # an object-frame gene's anchor: the element nearest its target in x/y
                                       # when it started (nearest_xyz, grip_when_holding measured equal)
-    rank: auto                        # what P_s keeps, replaces and promotes: fitness (paper) | success_first
+    rank: fitness                     # what P_s keeps, replaces and promotes: fitness (paper) | success_first
                                       # (success rate, then fitness: for dense rewards where holding pays more
                                       # on average than a risky finish) | novelty (fitness, then novelty: for
-                                      # sparse rewards, where every fitness is 0 before a first success) |
-                                      # auto: novelty if reward_mode is sparse, else fitness
+                                      # sparse rewards, where every fitness is 0 before a first success)
     novelty_k: 10                     # novelty: mean distance of an outcome to its k nearest earlier ones
     novelty_archive: 2000             # ... among the last this many
     success_size: 10                  # |P_s|

@@ -58,7 +58,7 @@ class EvolverNode(Node):
         # state distribution, so the fitness averages over scenes); 'own' = the placement it came from
         self.declare_parameter('placement', 'fresh')
         for f in fields(EvolverConfig):
-            if f.name != 'operators' and not self.has_parameter(f.name):     # reward_mode: the sim client's
+            if f.name != 'operators':
                 self.declare_parameter(f.name, f.default)
         for f in fields(OperatorConfig):
             self.declare_parameter(f.name, f.default)
@@ -101,7 +101,7 @@ class EvolverNode(Node):
             f'evolving {info.task} sequences ({self.config.gene_frame}-frame genes'
             f'{f", anchors {[a.name for a in self.frames.anchors]}" if self.frames else ""}): |P_s| <= '
             f'{self.config.success_size}, |P_d| <= {self.config.development_size}, T = {self.config.evolve_every}, '
-            f'C = {self.config.ucb_c}, P_s ranked by {self.config.rank}')
+            f'C = {self.config.ucb_c}')
 
     def reload(self, populations: Populations) -> None:
         """Continue the saved populations. A file of the other gene frame stops the node (PopulationsMismatch);

@@ -15,8 +15,6 @@ the time. ``rank: novelty`` (also this project's) breaks ties of fitness by nove
 every individual scores 0 until a first success, and P_s then keeps, crosses and promotes the sequences
 that left the objects where few executions before them did (the mean distance of an execution's outcome,
 the objects' final positions, to its ``novelty_k`` nearest in an archive of the last ``novelty_archive``).
-``rank: auto``, the default, is novelty under a sparse reward and the paper's fitness under a dense one, where
-fitnesses rarely tie.
 ``record`` applies an execution's outcome to the individual's population. An execution never changes an
 individual's genes: one that ends early (an object lost) leaves the sequence whole, and primitives flagged
 for re-instantiation are instantiated again at every execution.
@@ -40,8 +38,6 @@ from .operators import Gene, Library, OperatorConfig, crossover, mutate
 SUCCESS, DEVELOPMENT = SOURCE_SUCCESS, SOURCE_DEVELOPMENT
 FILE_VERSION = 2           # 2: the gene frame is saved; version-1 files hold world-frame genes
 RANKS = ('fitness', 'success_first', 'novelty')     # what "better" means when P_s keeps, replaces and promotes
-AUTO_RANK = 'auto'          # by the reward mode: novelty under a sparse reward (novelty met sparse lift on 3
-#                             seeds of 3 where fitness got 0 % on one), fitness under a dense one
 
 
 class PopulationsMismatch(ValueError):
@@ -96,9 +92,8 @@ class EvolverConfig:
     seed: int = 0
     gene_frame: str = OBJECT_FRAME  # object: pose parameters relative to scene elements; world: the paper's
     anchor_rule: str = 'nearest_xy'  # how an object-frame gene picks its anchor (see frames.ANCHOR_RULES)
-    rank: str = AUTO_RANK           # fitness: the paper's; success_first: success rate, then fitness;
-    #                                 novelty: fitness, then novelty; auto: novelty if reward_mode is sparse
-    reward_mode: str = 'dense'      # the task's (dense | sparse, + ltl): what rank auto goes by
+    rank: str = 'fitness'           # fitness: the paper's; success_first: success rate, then fitness;
+    #                                 novelty: fitness, then novelty
     novelty_k: int = 10             # nearest earlier outcomes a novelty is the mean distance to
     novelty_archive: int = 2000     # earlier outcomes kept for it
     operators: OperatorConfig = field(default_factory=OperatorConfig)
@@ -106,10 +101,8 @@ class EvolverConfig:
     def __post_init__(self):
         if self.gene_frame not in GENE_FRAMES:
             raise ValueError(f'gene_frame must be one of {list(GENE_FRAMES)}, not {self.gene_frame!r}')
-        if self.rank == AUTO_RANK:
-            self.rank = 'novelty' if self.reward_mode.startswith('sparse') else 'fitness'
         if self.rank not in RANKS:
-            raise ValueError(f'rank must be one of {[*RANKS, AUTO_RANK]}, not {self.rank!r}')
+            raise ValueError(f'rank must be one of {list(RANKS)}, not {self.rank!r}')
         if self.novelty_k < 1 or self.novelty_archive < 1:
             raise ValueError(f'novelty_k and novelty_archive must be at least 1, got {self.novelty_k}, '
                              f'{self.novelty_archive}')

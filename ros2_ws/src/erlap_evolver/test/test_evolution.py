@@ -281,15 +281,6 @@ def test_rank_is_checked():
         EvolverConfig(rank='best')
 
 
-def test_rank_auto_goes_by_the_reward_mode():
-    # every fitness is 0 under a sparse reward until a first success: novelty is then all P_s can go by
-    assert EvolverConfig().rank == 'fitness'
-    assert EvolverConfig(reward_mode='sparse').rank == 'novelty'
-    assert EvolverConfig(reward_mode='sparse+ltl').rank == 'novelty'
-    assert EvolverConfig(rank='fitness', reward_mode='sparse').rank == 'fitness'      # named, it is kept
-    assert EvolverConfig.from_dict({'reward_mode': 'sparse', 'rank': 'auto', 'task': 'lift'}).rank == 'novelty'
-
-
 def test_each_operator_is_credited_with_its_offspring_that_reached_the_goal():
     p = populations(seed=4)
     for f in (1.0, 2.0, 3.0):

@@ -50,7 +50,8 @@ table2:
     put_into_drawer: [PID, 100000]
   variants:
     ERLAP: 3
-    ERLAP-novelty: 3  # this project's: P_s breaks ties of fitness (all 0 before a first success) by novelty
+    ERLAP-novelty: 3  # this project's: P_s breaks ties of fitness (all 0 before a first success) by novelty;
+    #                   records before an execution that lost an object earned no novelty are superseded
     MAPLE: 3
     MAPLE+PER: 3
     TRAPs: 3

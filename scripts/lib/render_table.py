@@ -272,7 +272,8 @@ def cells_section(table: str, tasks: list[str], records: list[dict], root: Path)
     superseded = [json.loads(p.read_text()) for p in sorted((root / 'results' / table).glob('*/superseded/*.json'))]
     if superseded:
         lines += ['', '## Superseded cells', '', 'Made with other learner params, another budget or another cap L '
-                  'than the task has now, so outside the tables above; kept as what those settings gave.', '',
+                  'than the task has now, or before a change to what their variant runs (BENCHMARKS.md says '
+                  'which), so outside the tables above; kept as what those settings gave.', '',
                   head + ' learner params | budget | cap L |', '|---' * 13 + '|']
         lines += [cell_line(r)[:-1] + f"| {', '.join(learner_params_of(r) or ['defaults'])} | "
                   f"{r.get('budget_env_steps', 0):,} | {cap_of(r)} |" for r in superseded]

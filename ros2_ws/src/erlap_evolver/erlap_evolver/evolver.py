@@ -85,7 +85,8 @@ class Evolver:
         if record.primitives and not stopping():       # a whole execution: it counts
             outcome = None if self.frames is None or record.final_state is None else \
                 self.frames.outcome(record.final_state)
-            pops.record(individual, source, record.fitness, record.success, outcome)
+            lost = record.terminal and not record.success      # it ended by itself short of the goal
+            pops.record(individual, source, record.fitness, record.success, outcome, lost)
         return True
 
     def _emit(self, e: Experience) -> None:

@@ -14,7 +14,8 @@ under a dense reward, a sequence that lifts and holds can score more on average 
 the time. ``rank: novelty`` (also this project's) breaks ties of fitness by novelty: under a sparse reward
 every individual scores 0 until a first success, and P_s then keeps, crosses and promotes the sequences
 that left the objects where few executions before them did (the mean distance of an execution's outcome,
-the objects' final positions, to its ``novelty_k`` nearest in an archive of the last ``novelty_archive``).
+the objects' final positions, to its ``novelty_k`` nearest in an archive of the last ``novelty_archive``;
+an execution that lost an object off the table is worth none).
 ``record`` applies an execution's outcome to the individual's population. An execution never changes an
 individual's genes: one that ends early (an object lost) leaves the sequence whole, and primitives flagged
 for re-instantiation are instantiated again at every execution.
@@ -267,12 +268,15 @@ class Populations:
         individual.goal_runs += 1
 
     def record(self, individual: Individual, source: str, f: float, success: bool,
-               outcome: np.ndarray | None = None) -> None:
+               outcome: np.ndarray | None = None, lost: bool = False) -> None:
         """An execution's result: Eq. 5 in P_s, Eq. 7 and a promotion check in P_d. ``outcome`` (the objects'
         final positions) updates the individual's novelty the same way, where the rank reads it (else the archive
-        of outcomes would grow the populations file for nothing). The genes stay as they are."""
+        of outcomes would grow the populations file for nothing). An execution that ``lost`` an object (it
+        left the table, which ends the episode) is worth no novelty and stays out of the archive: the farthest
+        outcome is off the table, and ranked by it P_s kept sequences that knock the object away. The genes
+        stay as they are."""
         if outcome is not None and self.config.rank == 'novelty':
-            novelty = self.novelty(outcome)
+            novelty = 0.0 if lost else self.novelty(outcome)
             if source == SUCCESS:
                 individual.novelty = self.config.ema_old * individual.novelty + self.config.ema_new * novelty
             else:

@@ -324,3 +324,16 @@ def test_novelty_is_the_mean_distance_to_the_nearest_earlier_outcomes_and_breaks
     r.load_json(q.to_json())
     assert [o.tolist() for o in r.outcomes] == [o.tolist() for o in q.outcomes]
 
+
+def test_an_execution_that_lost_an_object_earns_no_novelty():
+    # the can knocked off the table lands farther from every earlier outcome than any place on it
+    p = populations(rank='novelty')
+    kept, thrown = individual(0.0, 'kept'), individual(0.0, 'thrown')
+    for ind in (kept, thrown):
+        p.offer_rl(ind)
+    p.record(kept, 'p_s', 0.0, False, np.zeros(3))
+    p.record(thrown, 'p_s', 0.0, False, np.array([0.9, 0, 0]), lost=True)
+    assert thrown.novelty == 0.0 and len(p.outcomes) == 1       # and its outcome is not one to move away from
+    p.record(kept, 'p_s', 0.0, False, np.array([0.2, 0, 0]))
+    assert kept.novelty > 0.0 and p.merit(kept) > p.merit(thrown)
+

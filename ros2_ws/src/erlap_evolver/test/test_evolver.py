@@ -1,5 +1,7 @@
 """The evolver's loop (erlap_evolver.evolver) on the embedded MuJoCo core, without ROS."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from erlap_core.experience import roll_out
@@ -10,10 +12,10 @@ from erlap_evolver.population import EvolverConfig, Populations
 from erlap_sim.embedded import EmbeddedEnv, oracle_choice
 
 
-def make(env, emit, **options):
+def make(env, emit, rank='fitness', **options):
     info = env.info
     library = Library.from_info(info)
-    pops = Populations(library, EvolverConfig(evolve_every=2, seed=3))
+    pops = Populations(library, EvolverConfig(evolve_every=2, seed=3, rank=rank))
     return Evolver(pops, env, SceneFrames(env.spec), None, emit, np.random.default_rng(0), **options)
 
 
@@ -46,3 +48,27 @@ def test_an_invalid_rl_sequence_is_refused_but_its_env_steps_count():
 def test_an_unknown_placement_is_refused():
     with pytest.raises(ValueError, match="placement must be one of"):
         make(EmbeddedEnv('lift'), lambda e: None, placement='somewhere')
+
+
+class LosingEnv:
+    """The embedded sim, where every primitive ends the episode as when the object leaves the table."""
+    def __init__(self, env):
+        self.env = env
+
+    def __getattr__(self, name):
+        return getattr(self.env, name)
+
+    def step(self, *args, **kwargs):
+        return replace(self.env.step(*args, **kwargs), terminal=True, success=False, reward=0.0)
+
+
+def test_executions_that_lose_the_object_leave_the_novelty_archive_empty():
+    env = EmbeddedEnv('lift')
+    evolver = make(LosingEnv(env), lambda e: None, rank='novelty')
+    for seed in (1, 2):
+        evolver.offer(roll_out(env, oracle_choice(env), lambda e: None, f'rl-{seed}', seed))
+    while evolver.step():
+        pass
+    pops = evolver.populations
+    assert pops.executions == evolver.rl_steps > 0 and not pops.outcomes     # one primitive each, all lost
+    assert all(i.novelty == 0.0 for i in [*pops.success, *pops.development])

@@ -9,9 +9,11 @@ record``), taking the message definitions from the bag itself, and writes to DIR
   fitness.csv / fitness.png        RL episode fitness, and P_s / P_d fitness from population summaries
   successes.csv / successes.png    every sequence that reached the goal at least once: who found it, how
                                    often it ran again and how often it succeeded then (does a success carry?)
-  summary.json                     totals; the first successful episode (transitions recorded when it
-                                   ended, and its source); and per evolution operator its offspring and how
-                                   many of them reached the goal (the evolver's last population summary)
+  summary.json                     totals; episodes per source by how they ended (success, lost: an object
+                                   off the table, truncated: the cap L or the sequence's end); the first
+                                   successful episode (transitions recorded when it ended, and its source);
+                                   and per evolution operator its offspring and how many of them reached
+                                   the goal (the evolver's last population summary)
 A transition is successful experience when its episode reached the goal; until the bag holds more
 transitions than the replay buffer's capacity, these counts are exactly D's content.
 """
@@ -76,6 +78,15 @@ class SequenceTally:
                 'first_success_return': round(first.ret, 4), 'first_success_primitives': first.primitives}
 
 
+ENDINGS = ('success', 'lost', 'truncated')
+
+
+def ending(msg) -> str:
+    """How an episode's last transition ended it: the goal, an object lost (terminal without success), or
+    the cap L or the sequence's end (truncated)."""
+    return 'success' if msg.success else 'lost' if msg.terminal else 'truncated'
+
+
 class ExperienceAudit:
     def __init__(self, every: int = 500):
         self.every = every
@@ -92,6 +103,7 @@ class ExperienceAudit:
         self.sequences: dict[str, SequenceTally] = {}
         self.operators: dict[str, dict] = {}   # the evolver's last count of offspring per operator
         self.first_success: dict | None = None  # under a sparse reward, what every later success waits on
+        self.ended = defaultdict(Counter)      # per source, episodes by how they ended (ENDINGS)
 
     def transition(self, msg) -> None:
         self.transitions += 1
@@ -101,6 +113,7 @@ class ExperienceAudit:
         self.type_window[TYPE_NAMES.get(msg.primitive.type, str(msg.primitive.type))] += 1
         if msg.terminal or msg.truncated:
             counts, ret = self.open.pop(msg.episode_id), self.open_return.pop(msg.episode_id)
+            self.ended[msg.source][ending(msg)] += 1
             if msg.success:
                 self.successful.update(counts)
                 if self.first_success is None:
@@ -129,6 +142,17 @@ class ExperienceAudit:
         """One row per sequence that reached the goal at least once, in the order they first ran."""
         return sorted((t.row(name) for name, t in self.sequences.items() if t.successes),
                       key=lambda r: r['first_at'])
+
+    def summary(self) -> dict:
+        """summary.json: the totals, how episodes ended, the first success, what carried, the operators."""
+        ok = sum(self.successful.values())
+        return {'transitions': self.transitions, 'by_source': dict(self.by_source),
+                'successful': ok, 'failed': self.transitions - ok,
+                'successful_by_source': dict(self.successful), 'rl_episodes': len(self.fitness_rows),
+                'population_summaries': len(self.population_rows), 'open_episodes': len(self.open),
+                'episodes_ended': {src: {e: self.ended[src][e] for e in ENDINGS} for src in SOURCES if self.ended[src]},
+                'first_success': self.first_success, **self.success_summary(),
+                'offspring_by_operator': self.operators}
 
     def success_summary(self) -> dict:
         rows = self.success_rows()
@@ -278,19 +302,14 @@ def main(argv=None) -> int:
     write_csv(out / 'successes.csv', audit.success_rows())
     if not args.no_plots:
         plots(audit, out)
-    ok = sum(audit.successful.values())
-    summary = {'transitions': audit.transitions, 'by_source': dict(audit.by_source),
-               'successful': ok, 'failed': audit.transitions - ok,
-               'successful_by_source': dict(audit.successful), 'rl_episodes': len(audit.fitness_rows),
-               'population_summaries': len(audit.population_rows), 'open_episodes': len(audit.open),
-               'first_success': audit.first_success, **audit.success_summary(),
-               'offspring_by_operator': audit.operators}
-    (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
-    print(f'{bag}: {audit.transitions} transitions ({", ".join(f"{s} {audit.by_source[s]}" for s in SOURCES)}), '
-          f'{ok} successful; {len(audit.fitness_rows)} RL episodes -> {out}')
-    s = summary
+    s = audit.summary()
+    (out / 'summary.json').write_text(json.dumps(s, indent=2) + '\n')
+    print(f'{bag}: {audit.transitions} transitions ({", ".join(f"{src} {audit.by_source[src]}" for src in SOURCES)}), '
+          f'{s["successful"]} successful; {len(audit.fitness_rows)} RL episodes -> {out}')
     first = audit.first_success
     print('  first success: ' + (f'{first["env_steps"]:,} transitions in, from {first["source"]}' if first else 'none'))
+    print('  episodes ended: ' + '; '.join(f'{src} ' + ', '.join(f'{e} {n}' for e, n in ends.items())
+                                           for src, ends in s['episodes_ended'].items()))
     print(f'  {s["successful_sequences"]} sequences reached the goal, {s["rl_successes"]} of them first in an RL '
           f'episode; those ran {s["rl_success_reruns"]} times more and succeeded {s["rl_success_rerun_successes"]}; '
           f'{s["rl_successes_never_rerun"]} of them never ran again')

@@ -7,12 +7,12 @@ from erlap_recorder.audit import ExperienceAudit
 
 
 def episode(audit: ExperienceAudit, episode_id: str, source: str, success: bool, length: int = 2,
-            reward: float = 0.25) -> None:
+            reward: float = 0.25, lost: bool = False) -> None:
     for step in range(length):
         last = step == length - 1
         audit.transition(SimpleNamespace(episode_id=episode_id, source=source, primitive=Primitive(type=0),
-                                         reward=reward, terminal=last and success, truncated=last and not success,
-                                         success=last and success))
+                                         reward=reward, terminal=last and (success or lost),
+                                         truncated=last and not (success or lost), success=last and success))
 
 
 def test_a_sequence_is_followed_from_the_rl_episode_through_its_executions():
@@ -73,3 +73,12 @@ def test_the_operators_count_is_the_last_population_summary_s_and_older_bags_hav
                                          successful_offspring=reached))
     assert audit.operators == {'crossover': {'offspring': 9, 'reached_goal': 2},
                                'mutation_gauss': {'offspring': 5, 'reached_goal': 0}}
+
+
+def test_episodes_are_counted_per_source_by_how_they_ended():
+    audit = ExperienceAudit(every=1000)
+    episode(audit, 'rl-0-1', 'rl', True)
+    episode(audit, 'rl-0-2', 'rl', False, lost=True)          # the object off the table: terminal, no goal
+    episode(audit, 'rl-0-1#1', 'p_s', False, lost=True)
+    episode(audit, 'rl-0-1#2', 'p_s', False)                  # ran to its end
+    assert audit.ended == {'rl': {'success': 1, 'lost': 1}, 'p_s': {'lost': 1, 'truncated': 1}}

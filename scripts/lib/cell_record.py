@@ -60,7 +60,7 @@ def build_record(run: Path, table: str, spec: dict, task: str, variant: str, see
                                                      'primitives_mean', 'failed') if k in evaluation},
         'env_steps': {**by_source, 'total': sum(by_source.values())},       # counted in the bag
         'offspring_by_operator': audit.get('offspring_by_operator', {}),   # offspring, and those that reached the goal
-        # per source, episodes by how they ended: success, lost (an object off the table), truncated
+        # per source, episodes by how they ended: goal, lost (an object off the table), truncated
         **({'episodes_ended': audit['episodes_ended']} if 'episodes_ended' in audit else {}),
         'to_90': reached and {'total_env_steps': reached.get('total_env_steps'), 'rl_steps': reached['rl_steps'],
                               'minutes': reached['minutes']},

@@ -130,6 +130,11 @@ class EpisodeRecord:
     failure: str = ''          # why the executor stopped answering or refused a primitive, if it did
     final_state: np.ndarray | None = None      # the observation after the last primitive
 
+    @property
+    def lost(self) -> bool:
+        """It ended by itself short of the goal: an object left the table."""
+        return self.terminal and not self.success
+
 
 Choose = Callable[[np.ndarray, int], 'tuple[int, np.ndarray] | None']
 

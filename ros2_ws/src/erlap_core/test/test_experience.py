@@ -51,7 +51,7 @@ def test_every_transition_is_emitted_once_with_its_final_flags():
 def test_an_episode_the_chooser_ends_is_closed_by_a_truncated_last_transition():
     record, emitted = run(CountingEnv(), primitives=2)
     assert [(e.terminal, e.truncated) for e in emitted] == [(False, False), (False, True)]
-    assert not record.failure and not record.success and not record.terminal
+    assert not record.failure and not record.success and not record.terminal and not record.lost
 
 
 def test_a_refused_primitive_sets_the_failure_and_keeps_what_ran():
@@ -71,7 +71,7 @@ def test_an_object_lost_ends_the_episode_terminal_without_success():
             out = super().step(*args, **kwargs)
             return replace(out, terminal=True) if self.n == 2 else out
     record, emitted = run(Lost())
-    assert record.terminal and not record.success and not record.failure
+    assert record.terminal and not record.success and not record.failure and record.lost
     assert len(emitted) == 2 and emitted[-1].terminal and not emitted[-1].truncated
 
 

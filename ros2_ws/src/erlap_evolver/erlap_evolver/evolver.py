@@ -85,8 +85,7 @@ class Evolver:
         if record.primitives and not stopping():       # a whole execution: it counts
             outcome = None if self.frames is None or record.final_state is None else \
                 self.frames.outcome(record.final_state)
-            lost = record.terminal and not record.success      # it ended by itself short of the goal
-            pops.record(individual, source, record.fitness, record.success, outcome, lost)
+            pops.record(individual, source, record.fitness, record.success, outcome, record.lost)
         return True
 
     def _emit(self, e: Experience) -> None:

@@ -322,7 +322,7 @@ def how_it_ended(record: EpisodeRecord) -> str:
         return 'executor'
     if record.success:
         return 'goal'
-    return 'lost' if record.terminal else 'cap'
+    return 'lost' if record.lost else 'cap'
 
 
 def evaluate(agent: Agent, env: PrimitiveEnvironment, episodes: int = 100, first_seed: int = 10**6,

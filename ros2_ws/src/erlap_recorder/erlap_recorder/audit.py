@@ -9,7 +9,7 @@ record``), taking the message definitions from the bag itself, and writes to DIR
   fitness.csv / fitness.png        RL episode fitness, and P_s / P_d fitness from population summaries
   successes.csv / successes.png    every sequence that reached the goal at least once: who found it, how
                                    often it ran again and how often it succeeded then (does a success carry?)
-  summary.json                     totals; episodes per source by how they ended (success, lost: an object
+  summary.json                     totals; episodes per source by how they ended (goal, lost: an object
                                    off the table, truncated: the cap L or the sequence's end); the first
                                    successful episode (transitions recorded when it ended, and its source);
                                    and per evolution operator its offspring and how many of them reached
@@ -78,13 +78,13 @@ class SequenceTally:
                 'first_success_return': round(first.ret, 4), 'first_success_primitives': first.primitives}
 
 
-ENDINGS = ('success', 'lost', 'truncated')
+ENDINGS = ('goal', 'lost', 'truncated')     # the evaluation's words, truncated for its cap: a sequence ends too
 
 
 def ending(msg) -> str:
     """How an episode's last transition ended it: the goal, an object lost (terminal without success), or
     the cap L or the sequence's end (truncated)."""
-    return 'success' if msg.success else 'lost' if msg.terminal else 'truncated'
+    return 'goal' if msg.success else 'lost' if msg.terminal else 'truncated'
 
 
 class ExperienceAudit:

@@ -81,4 +81,4 @@ def test_episodes_are_counted_per_source_by_how_they_ended():
     episode(audit, 'rl-0-2', 'rl', False, lost=True)          # the object off the table: terminal, no goal
     episode(audit, 'rl-0-1#1', 'p_s', False, lost=True)
     episode(audit, 'rl-0-1#2', 'p_s', False)                  # ran to its end
-    assert audit.ended == {'rl': {'success': 1, 'lost': 1}, 'p_s': {'lost': 1, 'truncated': 1}}
+    assert audit.ended == {'rl': {'goal': 1, 'lost': 1}, 'p_s': {'lost': 1, 'truncated': 1}}

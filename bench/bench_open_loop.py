@@ -70,16 +70,9 @@ def replay_rates(env: EmbeddedEnv, records, frames: SceneFrames | None, placemen
 
 def rl_successes(run: Path, obs_dim: int):
     """The successful RL sequences (S_RL with their start states) in a training run's bag."""
-    from erlap_recorder.bag import segments
-    from rosbags.highlevel import AnyReader
-    records = []
-    with AnyReader(segments(run / 'bag')) as reader:
-        connections = [c for c in reader.connections if c.msgtype == 'erlap_msgs/msg/PrimitiveSequence']
-        for connection, _, raw in reader.messages(connections=connections):
-            msg = reader.deserialize(raw, connection.msgtype)
-            if msg.success:
-                records.append(msg_to_record(msg, obs_dim))
-    return records
+    from erlap_recorder.bag import read_messages
+    return [msg_to_record(msg, obs_dim) for _, msg in read_messages(run / 'bag', {'erlap_msgs/msg/PrimitiveSequence'})
+            if msg.success]
 
 
 def replay_run(run: Path, variants, placements: int, most: int) -> None:

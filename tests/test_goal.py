@@ -30,6 +30,15 @@ def test_the_section_judges_every_task_of_each_goal_variant_and_the_average():
     assert goal.section({k: v for k, v in spec.items() if k != 'goal'}, records) == []
 
 
+def test_a_lever_the_grid_runs_on_some_tasks_only_is_open_there_and_not_judged_elsewhere():
+    spec = {'tasks': {'lift': ['LIF', 20_000], 'stack': ['STA', 100_000]}, 'paper': {'ERLAP': [100.0, 81.8]},
+            'variants': {'ERLAP': 3, 'ERLAP-progress': 0}, 'seeds_by_task': {'stack': {'ERLAP-progress': 3}},
+            'goal': {'variants': ['ERLAP', 'ERLAP-progress'], 'seeds': 3, 'every_seed': 50, 'mean': 'paper'}}
+    lines = goal.section(spec, [])
+    assert lines[-2:] == ['| ERLAP | open (no seed yet) | open (no seed yet) | — |',
+                          '| ERLAP-progress | — | open (no seed yet) | — |']
+
+
 def test_the_section_says_how_the_failed_episodes_of_each_seed_below_the_floor_ended():
     spec = {'tasks': {'lift': ['LIF', 20_000], 'cleanup': ['CUP', 100_000]}, 'paper': {'ERLAP': [100.0, 97.5]},
             'goal': {'variants': ['ERLAP'], 'seeds': 3, 'every_seed': 95}}

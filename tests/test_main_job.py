@@ -225,6 +225,7 @@ def test_every_variant_of_compare_parses_and_has_a_colour_of_its_own():
         parse_args(['--task', 'reach', *options])          # argparse exits on an unknown option or value
         assert 0 < share <= 1
     assert parse_args(['--task', 'reach', *VARIANTS['ERLAP-novelty'][0]]).rank == 'novelty'
+    assert parse_args(['--task', 'reach', *VARIANTS['ERLAP-progress'][0]]).rank == 'progress'
     from train import run_graph
     hold = run_graph(parse_args(['--task', 'reach', *VARIANTS['ERLAP-hold'][0]]), ROOT / 'runs' / 'unused')
     assert [n.params.get('hold_temperatures_until_success') for n in hold if n.package == 'erlap_learner'] == [True]

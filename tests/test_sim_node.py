@@ -69,12 +69,13 @@ def test_reset_and_execute_round_trip_across_processes(sim, ros):
     assert result.execution_length == 20 and result.episode_length == 20 and result.physics_steps == 500
     assert feedback and feedback == sorted(feedback) and feedback[-1] <= 20    # a topic: some may be missed
     assert len(result.observation) == spec.observation_dim
+    assert result.progress == pytest.approx(1 / 3)      # F(grasped & F(carried & F goal)): grasped
 
     up = np.array(params)
     up[2] = 1.0
     lifted = ros.call(step, StepPrimitive.Request(session='learner', primitive=Primitive(
         type=Primitive.REACH, params=up.tolist()))).result
-    assert lifted.error_code == PrimitiveResult.OK and lifted.success and lifted.terminal
+    assert lifted.error_code == PrimitiveResult.OK and lifted.success and lifted.terminal and lifted.progress == 1.0
     assert math.isclose(lifted.reward, (150 - 20) / 150, rel_tol=1e-6)   # success pays the rest of the horizon
     assert node.alive()
 

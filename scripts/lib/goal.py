@@ -52,7 +52,10 @@ def section(spec: dict, records: list[dict]) -> list[str]:
         cells, means = [], []
         for task, target in zip(tasks, targets):
             rates = rates_of(records, task, variant)
-            cells.append(verdict(rates, seeds, floor, target) if rates else 'open (no seed yet)')
+            declared = spec.get('variants', {}).get(variant, seeds)
+            planned = spec.get('seeds_by_task', {}).get(task, {}).get(variant, declared)
+            cells.append(verdict(rates, seeds, floor, target) if rates else
+                         'open (no seed yet)' if planned else '—')        # a lever the grid runs elsewhere only
             means += [float(np.mean([x for _, x in rates]))] if rates else []
         lines.append(f'| {variant} | ' + ' | '.join(cells) + f' | {average_verdict(goal, means, len(tasks))} |')
     return lines + failures(records, goal, tasks)

@@ -175,7 +175,7 @@ def parse_args(argv=None) -> argparse.Namespace:
                         help="the evolver's genes: object (relative to the scene elements) or world (the paper's)")
     parser.add_argument('--rank', choices=RANKS,
                         help="what P_s keeps: the fittest (the paper's), success rate first, or the fittest with ties "
-                             "broken by novelty")
+                             "broken by novelty or by progress along the task's LTL formula")
     parser.add_argument('--max-length', type=int, default=TASK_CAP,
                         help="cap L on the execution length (default: the task's own)")
     parser.add_argument('--seed', type=int, default=0)

@@ -81,6 +81,7 @@ class StepOutcome:
     error_code: int = 0
     error_message: str = ''
     physics_steps: int = 0        # MuJoCo substeps the primitive ran (the sim reports it; 0 where unknown)
+    progress: float = 0.0         # share of the task's LTL formula met so far this episode (0 where unknown)
 
 
 class PrimitiveEnvironment(Protocol):
@@ -129,6 +130,7 @@ class EpisodeRecord:
     terminal: bool = False     # it ended by itself: the goal reached or an object lost (not at the cap L)
     failure: str = ''          # why the executor stopped answering or refused a primitive, if it did
     final_state: np.ndarray | None = None      # the observation after the last primitive
+    progress: float = 0.0      # share of the task's LTL formula its primitives met (StepOutcome.progress)
 
     @property
     def lost(self) -> bool:
@@ -174,6 +176,7 @@ def roll_out(env: PrimitiveEnvironment, choose: Choose, emit: Callable[[Experien
         record.execution_length += out.execution_length
         record.success = record.success or out.success
         record.terminal = out.terminal
+        record.progress = out.progress
         if on_step is not None:
             on_step(out)
         obs = out.observation

@@ -42,7 +42,8 @@ def msg_to_experience(msg: Transition) -> Experience:
 def sequence_to_msg(record: EpisodeRecord, task: str, origin: str = 'rl') -> PrimitiveSequence:
     return PrimitiveSequence(
         id=record.episode_id, fitness=float(record.fitness), origin=origin, task=task, seed=record.seed,
-        success=record.success, execution_length=record.execution_length,
+        success=record.success, execution_length=record.execution_length, lost=record.lost,
+        progress=float(record.progress),
         primitives=[Primitive(type=int(t), params=floats(p)) for t, p in record.primitives],
         start_states=floats(np.concatenate(record.states)) if record.states else [])
 
@@ -55,4 +56,7 @@ def msg_to_record(msg: PrimitiveSequence, obs_dim: int) -> EpisodeRecord:
         raise ValueError(f'{msg.id!r} carries {states.size} start-state values for {len(primitives)} primitives '
                          f'of a {obs_dim}-value observation')
     return EpisodeRecord(msg.id, int(msg.seed), primitives, list(states.reshape(-1, obs_dim)) if states.size else [],
-                         float(msg.fitness), bool(msg.success), int(msg.execution_length))
+                         float(msg.fitness), bool(msg.success), int(msg.execution_length),
+                         # bags recorded before sequences carried how they ended have neither field
+                         terminal=bool(msg.success or getattr(msg, 'lost', False)),
+                         progress=float(getattr(msg, 'progress', 0.0)))

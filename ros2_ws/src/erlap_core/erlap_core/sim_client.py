@@ -137,7 +137,7 @@ class SimClient:
             r = self._execute(ExecutePrimitive.Goal(session=self.session, primitive=primitive), while_waiting)
         return StepOutcome(np.asarray(r.observation, np.float32), float(r.reward), r.success, r.terminal,
                            r.truncated, int(r.execution_length), int(r.episode_length), int(r.error_code),
-                           r.error_message)
+                           r.error_message, int(r.physics_steps), float(r.progress))
 
     def _execute(self, goal, while_waiting) -> PrimitiveResult:
         """One ExecutePrimitive goal, accepted and finished (requests start on the executor thread)."""

@@ -25,7 +25,8 @@
     rank: fitness                     # what P_s keeps, replaces and promotes: fitness (paper) | success_first
                                       # (success rate, then fitness: for dense rewards where holding pays more
                                       # on average than a risky finish) | novelty (fitness, then novelty: for
-                                      # sparse rewards, where every fitness is 0 before a first success)
+                                      # sparse rewards, where every fitness is 0 before a first success) |
+                                      # progress (fitness, then the share of the task's LTL formula met)
     novelty_k: 10                     # novelty: mean distance of an outcome to its k nearest earlier ones
     novelty_archive: 2000             # ... among the last this many
     success_size: 10                  # |P_s|

@@ -15,7 +15,10 @@ the time. ``rank: novelty`` (also this project's) breaks ties of fitness by nove
 every individual scores 0 until a first success, and P_s then keeps, crosses and promotes the sequences
 that left the objects where few executions before them did (the mean distance of an execution's outcome,
 the objects' final positions, to its ``novelty_k`` nearest in an archive of the last ``novelty_archive``;
-an execution that lost an object off the table is worth none).
+an execution that lost an object off the table is worth none). ``rank: progress`` (this project's too)
+breaks them by how far along the task's LTL formula (erlap_sim/ltl.py, the subgoals TRAPs is guided by) the
+executions got, which the executor reports: before a first success P_s keeps the sequences that grasped or
+carried the object, and the operators search around those; the learner's reward is left as it is.
 ``record`` applies an execution's outcome to the individual's population. An execution never changes an
 individual's genes: one that ends early (an object lost) leaves the sequence whole, and primitives flagged
 for re-instantiation are instantiated again at every execution.
@@ -38,7 +41,7 @@ from .operators import Gene, Library, OperatorConfig, crossover, mutate
 
 SUCCESS, DEVELOPMENT = SOURCE_SUCCESS, SOURCE_DEVELOPMENT
 FILE_VERSION = 2           # 2: the gene frame is saved; version-1 files hold world-frame genes
-RANKS = ('fitness', 'success_first', 'novelty')     # what "better" means when P_s keeps, replaces and promotes
+RANKS = ('fitness', 'success_first', 'novelty', 'progress')   # what "better" is when P_s keeps, replaces, promotes
 
 
 class PopulationsMismatch(ValueError):
@@ -56,6 +59,7 @@ class Individual:
     success_rate: float = 0.0   # share of executions that reached the goal (Eq. 5 / Eq. 7 applied to 0 / 1)
     goal_runs: int = 0          # its executions that reached the goal (an offspring inherits a rate, not these)
     novelty: float = 0.0        # how far its executions' outcomes lay from earlier ones (Eq. 5 / Eq. 7 applied)
+    progress: float = 0.0       # share of the task's formula its executions met (Eq. 5 / Eq. 7 applied)
 
     def key(self) -> tuple:
         """Identity of what gets executed: the placement seed and every primitive."""
@@ -94,7 +98,7 @@ class EvolverConfig:
     gene_frame: str = OBJECT_FRAME  # object: pose parameters relative to scene elements; world: the paper's
     anchor_rule: str = 'nearest_xy'  # how an object-frame gene picks its anchor (see frames.ANCHOR_RULES)
     rank: str = 'fitness'           # fitness: the paper's; success_first: success rate, then fitness;
-    #                                 novelty: fitness, then novelty
+    #                                 novelty: fitness, then novelty; progress: fitness, then progress
     novelty_k: int = 10             # nearest earlier outcomes a novelty is the mean distance to
     novelty_archive: int = 2000     # earlier outcomes kept for it
     operators: OperatorConfig = field(default_factory=OperatorConfig)
@@ -142,11 +146,13 @@ class Populations:
 
     def merit(self, individual: Individual) -> tuple[float, ...]:
         """What P_s compares: the fitness, (success rate, fitness) with rank success_first, or (fitness,
-        novelty) with rank novelty."""
+        novelty) and (fitness, progress) with those ranks."""
         if self.config.rank == 'success_first':
             return individual.success_rate, individual.fitness
         if self.config.rank == 'novelty':
             return individual.fitness, individual.novelty
+        if self.config.rank == 'progress':
+            return individual.fitness, individual.progress
         return (individual.fitness,)
 
     # -- P_s ----------------------------------------------------------------------------------------
@@ -203,12 +209,13 @@ class Populations:
                 # each child keeps the placement of the parent it takes its frame of genes from
                 for genes, parent in zip(crossover(a.genes, b.genes, self.library, ops, self.rng), (a, b)):
                     children.append(Individual(self.new_id('pd'), genes, max(a.fitness, b.fitness), 'crossover',
-                                               parent.seed, success_rate=max(a.success_rate, b.success_rate)))
+                                               parent.seed, success_rate=max(a.success_rate, b.success_rate),
+                                               progress=max(a.progress, b.progress)))
             else:
                 parent = self.success[int(self.rng.integers(len(self.success)))]
                 genes, kind = mutate(parent.genes, self.library, ops, self.rng)
                 children.append(Individual(self.new_id('pd'), genes, parent.fitness, f'mutation_{kind}',
-                                           parent.seed, success_rate=parent.success_rate))
+                                           parent.seed, success_rate=parent.success_rate, progress=parent.progress))
         # copies of existing members are dropped: crossover of two equal parents (P_s converging on one
         # sequence) would otherwise fill P_d with clones that teach nothing new
         unique = []
@@ -268,24 +275,32 @@ class Populations:
         individual.goal_runs += 1
 
     def record(self, individual: Individual, source: str, f: float, success: bool,
-               outcome: np.ndarray | None = None, lost: bool = False) -> None:
+               outcome: np.ndarray | None = None, lost: bool = False, progress: float = 0.0) -> None:
         """An execution's result: Eq. 5 in P_s, Eq. 7 and a promotion check in P_d. ``outcome`` (the objects'
         final positions) updates the individual's novelty the same way, where the rank reads it (else the archive
-        of outcomes would grow the populations file for nothing). An execution that ``lost`` an object (it
-        left the table, which ends the episode) is worth no novelty and stays out of the archive: the farthest
-        outcome is off the table, and ranked by it P_s kept sequences that knock the object away. The genes
-        stay as they are."""
+        of outcomes would grow the populations file for nothing), and ``progress`` (along the task's formula) its
+        progress. An execution that ``lost`` an object (it left the table, which ends the episode) is worth
+        neither, and its outcome stays out of the archive: the farthest outcome is off the table, and ranked by
+        it P_s kept sequences that knock the object away. The genes stay as they are."""
         if outcome is not None and self.config.rank == 'novelty':
-            novelty = 0.0 if lost else self.novelty(outcome)
-            if source == SUCCESS:
-                individual.novelty = self.config.ema_old * individual.novelty + self.config.ema_new * novelty
-            else:
-                individual.novelty = (individual.samples * individual.novelty + novelty) / (individual.samples + 1)
+            self._blend(individual, 'novelty', 0.0 if lost else self.novelty(outcome), source)
+        if self.config.rank == 'progress':
+            self._blend(individual, 'progress', 0.0 if lost else progress, source)
         if source == SUCCESS:
             self.update_success(individual, f, success)
         else:
             self.update_development(individual, f, success)
             self.promote()
+
+    def _blend(self, individual: Individual, name: str, value: float, source: str) -> None:
+        """Apply an execution's ``value`` to the individual's estimate ``name`` as its fitness is: Eq. 5 in P_s,
+        Eq. 7 in P_d (before this execution counts in n_i)."""
+        old = getattr(individual, name)
+        if source == SUCCESS:
+            blended = self.config.ema_old * old + self.config.ema_new * value
+        else:
+            blended = (individual.samples * old + value) / (individual.samples + 1)
+        setattr(individual, name, blended)
 
     def novelty(self, outcome: np.ndarray) -> float:
         """Mean distance of ``outcome`` to its novelty_k nearest earlier outcomes (0 for the first); then

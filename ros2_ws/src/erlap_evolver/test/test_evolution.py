@@ -92,7 +92,8 @@ def individual(fitness, name='x', genes=None):
 
 
 def populations(**overrides):
-    return Populations(LIBRARY, EvolverConfig(success_size=3, development_size=4, offspring=4, **overrides))
+    sizes = {'success_size': 3, 'development_size': 4, 'offspring': 4}
+    return Populations(LIBRARY, EvolverConfig(**{**sizes, **overrides}))
 
 
 def test_rl_sequence_replaces_the_weakest_of_ps_only_when_better():
@@ -337,3 +338,43 @@ def test_an_execution_that_lost_an_object_earns_no_novelty():
     p.record(kept, 'p_s', 0.0, False, np.array([0.2, 0, 0]))
     assert kept.novelty > 0.0 and p.merit(kept) > p.merit(thrown)
 
+
+
+def test_progress_breaks_ties_of_fitness_follows_eq_5_and_eq_7_and_earns_nothing_when_the_object_is_lost():
+    p = populations(rank='progress', success_size=2)
+    grasped, idle = individual(0.0, 'grasped'), individual(0.0, 'idle')
+    for ind in (grasped, idle):
+        p.offer_rl(ind)
+    p.record(grasped, 'p_s', 0.0, False, progress=1 / 3)
+    p.record(idle, 'p_s', 0.0, False, progress=0.0)
+    assert grasped.progress == pytest.approx(0.1 / 3)              # Eq. 5: 0.9 * 0 + 0.1 * 1/3
+    assert p.merit(grasped) > p.merit(idle) and p.merit(individual(0.1)) > p.merit(grasped)   # fitness first
+    p.record(grasped, 'p_s', 0.0, False, np.zeros(3), lost=True, progress=2 / 3)   # knocked off: worth nothing
+    assert grasped.progress == pytest.approx(0.9 * 0.1 / 3)
+    child = Individual('pd-1', idle.genes, 0.0, 'mutation_gauss', 0)
+    p._enter_development(child)
+    for value in (0.0, 2 / 3):
+        p.record(child, 'p_d', 0.0, False, progress=value)
+    assert child.progress == pytest.approx(1 / 3)                  # Eq. 7: the running mean
+    assert child in p.success                                      # and then it beat the weakest of P_s
+
+
+def test_progress_promotes_and_keeps_the_sequence_that_got_further():
+    p = populations(rank='progress', success_size=2)
+    for name in ('a', 'b'):
+        p.offer_rl(individual(0.0, name))
+    assert not p.offer_rl(individual(0.0, 'tie'))                  # a tie does not replace
+    further = Individual('pd-1', random_genes(np.random.default_rng(1), 3), 0.0, 'mutation_gauss', 0)
+    p._enter_development(further)
+    p.record(further, 'p_d', 0.0, False, progress=2 / 3)           # carried the object
+    assert further in p.success and further not in p.development
+    q = populations(rank='fitness', success_size=2)
+    for name in ('a', 'b'):
+        q.offer_rl(individual(0.0, name))
+    other = Individual('pd-1', further.genes, 0.0, 'mutation_gauss', 0)
+    q._enter_development(other)
+    q.record(other, 'p_d', 0.0, False, progress=2 / 3)             # the paper's rank: a tie at fitness 0
+    assert other not in q.success and other.progress == 0.0
+    r = populations(rank='progress', success_size=2)
+    r.load_json(p.to_json())
+    assert [i.progress for i in r.success] == [i.progress for i in p.success]

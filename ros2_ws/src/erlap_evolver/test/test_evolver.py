@@ -72,3 +72,23 @@ def test_executions_that_lose_the_object_leave_the_novelty_archive_empty():
     pops = evolver.populations
     assert pops.executions == evolver.rl_steps > 0 and not pops.outcomes     # one primitive each, all lost
     assert all(i.novelty == 0.0 for i in [*pops.success, *pops.development])
+
+
+def test_the_sim_s_progress_along_the_formula_reaches_the_populations():
+    env = EmbeddedEnv('lift', 'sparse')
+    evolver = make(env, lambda e: None, rank='progress')
+    grasp = oracle_choice(env)(env.reset(1)[0], 0)       # the oracle's first primitive
+    grasped = roll_out(env, lambda _obs, length: grasp if length == 0 else None, lambda e: None, 'rl-1', 1)
+    lifted = roll_out(env, oracle_choice(env), lambda e: None, 'rl-2', 2)
+    assert not grasped.success and grasped.progress == pytest.approx(1 / 3)   # F(grasped & F(carried & F goal))
+    assert lifted.success and lifted.progress == 1.0
+    for record in (grasped, lifted):
+        evolver.offer(record)
+    assert sorted(i.progress for i in evolver.populations.success) == pytest.approx([1 / 3, 1.0])   # as they ran
+    pops, handed = evolver.populations, []
+    original = pops.record
+    pops.record = lambda *args: handed.append(args[-1]) or original(*args)     # (..., lost, progress)
+    while evolver.step():
+        pass
+    assert len(handed) == pops.executions > 0          # every execution hands the sim's progress on
+    assert all(3 * p == pytest.approx(round(3 * p)) for p in handed) and max(handed) > 0.0, handed   # its stages

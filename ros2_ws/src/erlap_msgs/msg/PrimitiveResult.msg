@@ -24,3 +24,5 @@ bool truncated              # the episode ended because the cap L is reached: bo
 uint32 execution_length     # l of this primitive (0 on error)
 uint32 episode_length       # cumulative sum of l in this episode so far
 uint32 physics_steps        # physics substeps simulated for this primitive (0 for a real robot)
+float32 progress            # share of the task's LTL formula met so far this episode, in [0, 1]; 0 where the
+                            # executor does not track it (the evolver's rank progress reads it, nothing else)

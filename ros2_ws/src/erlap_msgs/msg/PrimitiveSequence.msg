@@ -10,3 +10,5 @@ string task                     # task the sequence was produced on
 uint32 seed                     # episode seed the sequence was executed with (0 if unknown)
 bool success                    # whether the execution that produced `fitness` reached the task goal
 uint32 execution_length         # sum of the primitives' execution lengths l
+bool lost                       # whether that execution ended with an object off the table
+float32 progress                # share of the task's LTL formula that execution met (PrimitiveResult.progress)

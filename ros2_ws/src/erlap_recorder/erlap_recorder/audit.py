@@ -31,9 +31,8 @@ from typing import NamedTuple
 
 from erlap_core.experience import SOURCE_RL, SOURCES, sequence_of
 from erlap_msgs.msg import Primitive
-from rosbags.highlevel import AnyReader
 
-from .bag import segments
+from .bag import read_messages
 
 TYPE_NAMES = {Primitive.REACH: 'reach', Primitive.GRASP: 'grasp', Primitive.RELEASE: 'release', Primitive.OPEN: 'open',
               Primitive.MICRO_MOVE: 'micro_move', Primitive.ATOMIC: 'atomic'}
@@ -181,13 +180,8 @@ class ExperienceAudit:
 def read(bag: Path, audit: ExperienceAudit) -> None:
     handlers = {'erlap_msgs/msg/Transition': audit.transition, 'erlap_msgs/msg/PrimitiveSequence': audit.sequence,
                 'erlap_msgs/msg/PopulationSummary': audit.population}
-    parts = segments(bag)
-    if not parts:
-        raise FileNotFoundError(f'no bag in {bag}')
-    with AnyReader(parts) as reader:
-        connections = [c for c in reader.connections if c.msgtype in handlers]
-        for connection, _, raw in reader.messages(connections=connections):
-            handlers[connection.msgtype](reader.deserialize(raw, connection.msgtype))
+    for msgtype, msg in read_messages(bag, handlers):
+        handlers[msgtype](msg)
     if audit.transitions % audit.every:
         audit.sample()
 

@@ -22,6 +22,7 @@ import re
 import shutil
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 from rosbags.rosbag2 import StoragePlugin, Writer
@@ -121,6 +122,21 @@ class BagWriter:
 
     def close(self) -> None:
         self.writer.close()
+
+
+def read_messages(bag: str | os.PathLike, msgtypes) -> Iterator[tuple[str, object]]:
+    """(msgtype, message) for every message of ``msgtypes`` in a bag's segments, in recording order. Each
+    segment is read with the definitions it was recorded with: a run resumed on newer code appends a
+    segment whose messages may carry fields the earlier ones lack."""
+    from rosbags.highlevel import AnyReader
+    parts = segments(bag)
+    if not parts:
+        raise FileNotFoundError(f'no bag in {bag}')
+    for part in parts:
+        with AnyReader([part]) as reader:
+            connections = [c for c in reader.connections if c.msgtype in msgtypes]
+            for connection, _, raw in reader.messages(connections=connections):
+                yield connection.msgtype, reader.deserialize(raw, connection.msgtype)
 
 
 def digest(data: bytes) -> bytes:

@@ -1,9 +1,12 @@
 """Unit tests of the bag writer (no ROS nodes): split, flush + torn file + repair, embedded definitions."""
 
 import os
+import shutil
+from pathlib import Path
 
 import numpy as np
-from erlap_recorder.bag import BagWriter, erlap_typestore, holds_bag, repair, segments
+from ament_index_python.packages import get_package_share_directory
+from erlap_recorder.bag import BagWriter, erlap_typestore, holds_bag, read_messages, repair, segments
 from rosbags.highlevel import AnyReader
 
 STORE = erlap_typestore()
@@ -90,3 +93,28 @@ def test_split_segments_continue_their_numbering(tmp_path):
     again.close()
     assert again.bags == [bag / f'bag_{n}'] and not holds_bag(bag)
     assert [s for part in segments(bag) for s in read_steps(part)] == list(range(301))
+
+
+def test_a_bag_continued_on_newer_definitions_reads_each_segment_with_its_own(tmp_path):
+    """A run resumed on code whose PrimitiveSequence gained fields: the earlier segment's messages lack
+    them, and reading them with the newer definition would run past their end."""
+    older = tmp_path / 'msg'
+    shutil.copytree(Path(get_package_share_directory('erlap_msgs')) / 'msg', older)
+    text = (older / 'PrimitiveSequence.msg').read_text().splitlines()
+    (older / 'PrimitiveSequence.msg').write_text('\n'.join(x for x in text if not x.startswith(('bool lost',
+                                                                                               'float32 progress'))))
+    sequence = 'erlap_msgs/msg/PrimitiveSequence'
+    bag = tmp_path / 'bag'
+    for start, store, ids, extra in ((1_000, erlap_typestore(older), ('rl-0', 'rl-1'), {}),
+                                     (2_000, STORE, ('rl-2', 'rl-3'), {'lost': True, 'progress': 0.5})):
+        writer = BagWriter(bag, {'/erlap/rl_sequences': sequence}, store)
+        T = store.types[sequence]
+        for k, name in enumerate(ids):
+            msg = T(id=name, primitives=[], start_states=np.zeros(0, np.float32), fitness=0.0, origin='rl',
+                    task='lift', seed=k, success=False, execution_length=20, **extra)
+            writer.write('/erlap/rl_sequences', start + k, store.serialize_cdr(msg, sequence))
+        writer.close()
+    assert len(segments(bag)) == 2
+    read = [msg for _, msg in read_messages(bag, {sequence})]
+    assert [m.id for m in read] == ['rl-0', 'rl-1', 'rl-2', 'rl-3']
+    assert not hasattr(read[0], 'progress') and read[3].lost and read[3].progress == 0.5

@@ -25,9 +25,10 @@ from .tasks import TASKS, SceneElement, Task
 
 CONTROL_PERIOD = 0.05          # s: 20 Hz control, 25 physics substeps of 2 ms
 REWARD_MODES = ('dense', 'sparse')
-# TRAPs: '<mode>+ltl' (LTL_GUIDANCE) adds the progression of the task's LTL formula to the observation (a
-# one-hot) and pays LTL_PROGRESS_REWARD over the episode as the formula's subgoals are met, on top of the
-# task's reward
+# Every episode progresses the task's LTL formula and reports how far it got (StepOutcome.progress, which
+# the evolver's rank progress reads). TRAPs: '<mode>+ltl' (LTL_GUIDANCE) also adds the progressed formula to
+# the observation (a one-hot) and pays LTL_PROGRESS_REWARD over the episode as its subgoals are met, on top
+# of the task's reward
 LTL_PROGRESS_REWARD = 0.5
 
 
@@ -137,8 +138,9 @@ class PrimitiveEnv:
         self.data = mujoco.MjData(self.model)
         self.task: Task = task_cls(self.model)
         self.base_reward_mode = base_mode
-        self.progression = Progression(parse(self.task.formula)) if ltl else None
-        self.formula = self.progression.initial if ltl else None
+        self.progression = Progression(parse(self.task.formula))
+        self.formula = self.progression.initial
+        self.ltl_guidance = ltl
         self.workspace = config.workspace or self.task.workspace
         self.library = prim.make_library(self.workspace, config.primitive, config.library)
         self.controller = ArmController(self.model, self.data, CONTROL_PERIOD)
@@ -160,8 +162,7 @@ class PrimitiveEnv:
         self.settle()
         self.episode_length = 0
         self.done = False
-        if self.progression is not None:
-            self.formula = self.progression.initial
+        self.formula = self.progression.initial
         self._obs = self._observe()
         return self._obs.copy()
 
@@ -227,7 +228,10 @@ class PrimitiveEnv:
         self.episode_length += l
         lost = not self.task.objects_in_scene(self.data)     # an object off the table ends the episode
         success = not lost and self.task.success(self.data)
-        reward = self._reward(success, lost, l)
+        before = self.progress
+        if not lost:                  # a lost object ends the episode where its formula stood
+            self.formula = progress(self.formula, self.task.propositions(self.data))
+        reward = self._reward(success, lost, l, self.progress - before)
         # terminal (no bootstrap): the goal reached or an object lost, after which nothing can be earned;
         # truncated (bootstrap): the cap L, which the observation does not show (as in MAPLE)
         terminal = success or lost
@@ -235,11 +239,11 @@ class PrimitiveEnv:
         self.done = terminal or truncated
         self._obs = self._observe()
         return StepOutcome(self._obs.copy(), float(reward), bool(success), bool(terminal), bool(truncated), l,
-                           self.episode_length, physics_steps=l * ctrl.substeps)
+                           self.episode_length, physics_steps=l * ctrl.substeps, progress=self.progress)
 
-    def _reward(self, success: bool, lost: bool, l: int) -> float:
+    def _reward(self, success: bool, lost: bool, l: int, gained: float) -> float:
         """The reward of a primitive of length ``l`` that ended in the current state; with the LTL guidance,
-        also the progress it made along the task's formula."""
+        also the progress it ``gained`` along the task's formula."""
         cap = self.config.max_execution_length
         if self.base_reward_mode == 'sparse':
             reward = 1.0 if success else 0.0
@@ -253,11 +257,14 @@ class PrimitiveEnv:
             # an episode's return is the time average of the robosuite-style reward over L, so cheap
             # primitives cannot farm reward by hovering and finishing early always pays most
             reward = self.task.dense_reward(self.data) * l / cap
-        if self.progression is not None and not lost:
-            before = self.progression.progress_share(self.formula)
-            self.formula = progress(self.formula, self.task.propositions(self.data))
-            reward += LTL_PROGRESS_REWARD * (self.progression.progress_share(self.formula) - before)
+        if self.ltl_guidance:
+            reward += LTL_PROGRESS_REWARD * gained
         return reward
+
+    @property
+    def progress(self) -> float:
+        """How far this episode is along the task's formula, in [0, 1]."""
+        return self.progression.progress_share(self.formula)
 
     @property
     def observation(self) -> np.ndarray:
@@ -272,7 +279,7 @@ class PrimitiveEnv:
             obj = self.data.xpos[bid]
             parts += [obj, self.data.xquat[bid], obj - pos]
         parts.append(self.task.extra_observation(self.data))
-        if self.progression is not None:
+        if self.ltl_guidance:
             parts.append(np.eye(len(self.progression.states))[self.progression.index[self.formula]])
         return np.concatenate([np.asarray(p, dtype=np.float32).ravel() for p in parts])
 
@@ -292,10 +299,10 @@ class PrimitiveEnv:
             add(f'{body}_to_grip', 3, 'world', 'm')
         for name, size, unit in self.task.extra_layout:
             add(name, size, 'world', unit)
-        if self.progression is not None:
+        if self.ltl_guidance:
             add('ltl_state', len(self.progression.states), '', '1')    # one-hot of the progressed formula
         dim = fields[-1].start + fields[-1].size
-        bonus = LTL_PROGRESS_REWARD if self.progression is not None else 0.0
+        bonus = LTL_PROGRESS_REWARD if self.ltl_guidance else 0.0
         return TaskSpec(self.config.task, self.config.reward_mode, dim, tuple(fields),
                         tuple(self.library.values()), self.config.max_execution_length, CONTROL_PERIOD,
                         max_reward=1.0 + bonus, elements=self.task.elements,

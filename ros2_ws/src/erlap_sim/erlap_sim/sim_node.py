@@ -72,7 +72,8 @@ def result_to_msg(result: StepOutcome) -> PrimitiveResult:
     return PrimitiveResult(error_code=PrimitiveResult.OK, observation=result.observation.tolist(),
                            reward=result.reward, success=result.success, terminal=result.terminal,
                            truncated=result.truncated, execution_length=result.execution_length,
-                           episode_length=result.episode_length, physics_steps=result.physics_steps)
+                           episode_length=result.episode_length, physics_steps=result.physics_steps,
+                           progress=result.progress)
 
 
 @dataclass

@@ -1,4 +1,5 @@
-"""LTL progression (erlap_sim/ltl.py) and the TRAPs guidance of every task (reward modes '<mode>+ltl')."""
+"""LTL progression (erlap_sim/ltl.py), the TRAPs guidance of every task (reward modes '<mode>+ltl'), and the
+progress every episode reports."""
 
 import os
 import subprocess
@@ -6,8 +7,8 @@ import sys
 
 import numpy as np
 import pytest
-from erlap_core.experience import LTL_GUIDANCE
-from erlap_sim.embedded import EmbeddedEnv, play
+from erlap_core.experience import LTL_GUIDANCE, roll_out
+from erlap_sim.embedded import EmbeddedEnv, oracle_choice, play
 from erlap_sim.env import LTL_PROGRESS_REWARD
 from erlap_sim.ltl import Progression, parse, progress, propositions
 from erlap_sim.tasks import TASKS
@@ -89,3 +90,18 @@ def test_the_one_hot_numbers_each_task_s_formulas_alike_in_every_process():
         out = subprocess.run([sys.executable, '-c', script, *formulas], capture_output=True, text=True, check=True,
                              env={**os.environ, 'PYTHONHASHSEED': seed}).stdout
         assert out.strip() == repr(here), f'PYTHONHASHSEED={seed} numbers the formulas otherwise'
+
+
+@pytest.mark.parametrize('task', sorted(TASKS))
+def test_every_reward_mode_reports_how_far_the_oracle_got_along_the_formula(task):
+    """Without the guidance the formula still progresses, out of the observation and the reward: each
+    primitive's outcome says how far the episode is (what the evolver's rank progress reads), never back,
+    and 1 at the goal."""
+    env = EmbeddedEnv(task, 'dense' if TASKS[task].dense else 'sparse')
+    assert 'ltl_state' not in {f.name for f in env.spec.observation_layout}
+    shares = []
+    record = roll_out(env, oracle_choice(env), lambda _: None, 'play-0', 0,
+                      on_step=lambda out: shares.append(out.progress))
+    assert record.success and record.progress == shares[-1] == 1.0
+    assert shares == sorted(shares) and all(0.0 <= s <= 1.0 for s in shares), shares
+    assert env.reset(1)[0] is not None and env.env.progress == 0.0          # a new episode starts the formula again

@@ -62,12 +62,6 @@ class Watched:
     def __getattr__(self, name):
         return getattr(self.env, name)
 
-    def __setattr__(self, name, value):
-        if name in ('env', 'furthest'):
-            object.__setattr__(self, name, value)
-        else:
-            setattr(self.env, name, value)
-
     def step(self, ptype, params, while_waiting=None):
         out = self.env.step(ptype, params, while_waiting)
         self.furthest = max(self.furthest, out.progress)
@@ -87,9 +81,10 @@ def make_evolver(env: Watched, rank: str, seed: int, emit) -> Evolver:
 
 def run(task: str, variant: str, seed: int, budget: int) -> dict:
     """One stand-in run: total env steps at each successful episode, and the source of the first."""
-    learner_env, evolver_env = Watched(EmbeddedEnv(task, 'sparse')), Watched(EmbeddedEnv(task, 'sparse'))
+    learner_env, evolver_env = EmbeddedEnv(task, 'sparse'), EmbeddedEnv(task, 'sparse')
     evolver_env.next_seed = EVOLVER_SEED_OFFSET * (seed + 1)
     learner_env.next_seed = seed * EVOLVER_SEED_OFFSET
+    learner_env, evolver_env = Watched(learner_env), Watched(evolver_env)
     rng, steps, successes = np.random.default_rng(seed), [0], []
 
     def count(e) -> None:

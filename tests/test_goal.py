@@ -22,7 +22,7 @@ def test_a_mean_that_the_seeds_left_could_not_lift_to_the_target_is_missed_early
 
 def test_the_section_judges_every_task_of_each_goal_variant_and_the_average():
     spec = {'tasks': {'lift': ['LIF', 20_000], 'stack': ['STA', 60_000]},
-            'paper': {'ERLAP': [100.0, 100.0]},
+            'paper': {'ERLAP': [100.0, 100.0]}, 'variants': {'ERLAP': 3},
             'goal': {'variants': ['ERLAP'], 'seeds': 3, 'every_seed': 95, 'average': 99.27}}
     records = [{'task': 'lift', 'variant': 'ERLAP', 'seed': k, 'evaluation': {'success_rate': 1.0}} for k in range(3)]
     lines = goal.section(spec, records)
@@ -41,7 +41,7 @@ def test_a_lever_the_grid_runs_on_some_tasks_only_is_open_there_and_not_judged_e
 
 def test_the_section_says_how_the_failed_episodes_of_each_seed_below_the_floor_ended():
     spec = {'tasks': {'lift': ['LIF', 20_000], 'cleanup': ['CUP', 100_000]}, 'paper': {'ERLAP': [100.0, 97.5]},
-            'goal': {'variants': ['ERLAP'], 'seeds': 3, 'every_seed': 95}}
+            'variants': {'ERLAP': 3}, 'goal': {'variants': ['ERLAP'], 'seeds': 3, 'every_seed': 95}}
     failed = {'episodes': 9, 'ended': {'lost': 2, 'cap': 7, 'executor': 0}, 'return_quartiles': [0.5, 0.5, 0.52],
               'primitives_mean': 6.8}
     records = [{'task': 'cleanup', 'variant': 'ERLAP', 'seed': 1,

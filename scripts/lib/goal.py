@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from results import seed_count
+
 
 def rates_of(records: list[dict], task: str, variant: str) -> list[tuple[int, float]]:
     """(seed, evaluation success %) of each record of a cell, by seed."""
@@ -52,10 +54,8 @@ def section(spec: dict, records: list[dict]) -> list[str]:
         cells, means = [], []
         for task, target in zip(tasks, targets):
             rates = rates_of(records, task, variant)
-            declared = spec.get('variants', {}).get(variant, seeds)
-            planned = spec.get('seeds_by_task', {}).get(task, {}).get(variant, declared)
-            cells.append(verdict(rates, seeds, floor, target) if rates else
-                         'open (no seed yet)' if planned else '—')        # a lever the grid runs elsewhere only
+            cells.append(verdict(rates, seeds, floor, target) if rates else       # '—': a lever the grid runs
+                         'open (no seed yet)' if seed_count(spec, task, variant) else '—')    # elsewhere only
             means += [float(np.mean([x for _, x in rates]))] if rates else []
         lines.append(f'| {variant} | ' + ' | '.join(cells) + f' | {average_verdict(goal, means, len(tasks))} |')
     return lines + failures(records, goal, tasks)

@@ -35,9 +35,9 @@ from compare import VARIANTS, finished, prepare
 from erlap_core.cpu import cpu_info
 from erlap_sim.tasks import TASKS
 from estimate import budget_of, estimate_minutes, plan, rates, resumed_steps
-from render_table import cap_of, learner_params_of, load_grid, render, seed_count
+from render_table import cap_of, learner_params_of, load_grid, render
 
-from results import RunInUse, cell_label, read_episodes, read_json, resumes, run_holder, total_env_steps
+from results import RunInUse, cell_label, read_episodes, read_json, resumes, run_holder, seed_count, total_env_steps
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLES = ('table1', 'table2')

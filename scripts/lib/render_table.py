@@ -18,7 +18,7 @@ from compare import COLORS, VARIANTS
 from erlap_core.experience import MAX_EXECUTION_LENGTH
 from erlap_evolver.operators import KINDS as MUTATION_KINDS
 
-from results import load_grid, read_records
+from results import load_grid, read_records, seed_count
 
 ROOT = Path(__file__).resolve().parents[2]
 # absorbing_success.yaml set sac.success_reward 0.13 before that became the task's own default
@@ -41,11 +41,6 @@ def success_reward_of(record: dict) -> float:
     if record.get('success_reward') is not None:
         return record['success_reward']
     return max([DEFAULTS_NOW.get(Path(p).name, 0.0) for p in record.get('learner_params') or []], default=0.0)
-
-
-def seed_count(spec: dict, task: str, variant: str) -> int:
-    """How many seeds a variant runs on a task: the variant's, unless grid.yaml asks more of that task."""
-    return spec.get('seeds_by_task', {}).get(task, {}).get(variant, spec['variants'][variant])
 
 
 def mean_std(values: list[float], digits: int = 1, unit: str = '') -> str:

@@ -36,6 +36,11 @@ def load_grid(path: Path = GRID) -> dict:
     return yaml.safe_load(path.read_text())
 
 
+def seed_count(spec: dict, task: str, variant: str) -> int:
+    """How many seeds a variant runs on a task: the variant's, unless grid.yaml asks more of that task."""
+    return spec.get('seeds_by_task', {}).get(task, {}).get(variant, spec['variants'][variant])
+
+
 def cell_label(table: str, task: str, variant: str, seed: int) -> str:
     """How the grid names a cell when it speaks of it: 'table2 lift MAPLE seed 0'."""
     return f'{table} {task} {variant} seed {seed}'

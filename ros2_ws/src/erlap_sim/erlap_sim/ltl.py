@@ -168,14 +168,14 @@ class Progression:
                     self.states.append(g)
                     queue.append(g)
         self.index = {f: k for k, f in enumerate(self.states)}
+        self.subgoals = remaining(formula)      # every progress_share divides by it: the sim asks after each primitive
 
     def progress_share(self, formula) -> float:
         """How far ``formula`` is along the task, in [0, 1]: the share of the initial formula's subgoals
         (``remaining``) met; 1 at True, 0 at False."""
         if formula is False:
             return 0.0
-        start = remaining(self.initial)
-        return 1.0 - remaining(formula) / start if start else 1.0
+        return 1.0 - remaining(formula) / self.subgoals if self.subgoals else 1.0
 
 
 def remaining(formula) -> float:

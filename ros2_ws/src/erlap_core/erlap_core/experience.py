@@ -137,6 +137,12 @@ class EpisodeRecord:
         """It ended by itself short of the goal: an object left the table."""
         return self.terminal and not self.success
 
+    @property
+    def progress_earned(self) -> float:
+        """The share of the formula the populations credit: none for an execution that lost an object, which
+        may have met most of the formula on its way (grasped, carried) and would otherwise rank high."""
+        return 0.0 if self.lost else self.progress
+
 
 Choose = Callable[[np.ndarray, int], 'tuple[int, np.ndarray] | None']
 

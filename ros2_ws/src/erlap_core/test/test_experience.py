@@ -52,6 +52,8 @@ def test_an_episode_the_chooser_ends_is_closed_by_a_truncated_last_transition():
     record, emitted = run(CountingEnv(), primitives=2)
     assert [(e.terminal, e.truncated) for e in emitted] == [(False, False), (False, True)]
     assert not record.failure and not record.success and not record.terminal and not record.lost
+    record.progress = 1 / 3
+    assert record.progress_earned == record.progress               # not lost: the share it met
 
 
 def test_a_refused_primitive_sets_the_failure_and_keeps_what_ran():
@@ -69,9 +71,10 @@ def test_an_object_lost_ends_the_episode_terminal_without_success():
     class Lost(CountingEnv):
         def step(self, *args, **kwargs):
             out = super().step(*args, **kwargs)
-            return replace(out, terminal=True) if self.n == 2 else out
+            return replace(out, terminal=True, progress=2 / 3) if self.n == 2 else out
     record, emitted = run(Lost())
     assert record.terminal and not record.success and not record.failure and record.lost
+    assert record.progress == pytest.approx(2 / 3) and record.progress_earned == 0.0   # knocked off: none
     assert len(emitted) == 2 and emitted[-1].terminal and not emitted[-1].truncated
 
 

@@ -55,7 +55,7 @@ class Evolver:
             else:
                 self.warn(f'RL sequence {record.episode_id!r} carries no start states: kept as world-frame genes')
         return Individual(record.episode_id, genes, record.fitness, 'rl', record.seed,
-                          success_rate=float(record.success), progress=0.0 if record.lost else record.progress)
+                          success_rate=float(record.success), progress=record.progress_earned)
 
     def offer(self, record: EpisodeRecord) -> None:
         """An RL episode: its primitives count towards the EA's share, its sequence may enter P_s, and every
@@ -85,7 +85,8 @@ class Evolver:
         if record.primitives and not stopping():       # a whole execution: it counts
             outcome = None if self.frames is None or record.final_state is None else \
                 self.frames.outcome(record.final_state)
-            pops.record(individual, source, record.fitness, record.success, outcome, record.lost, record.progress)
+            pops.record(individual, source, record.fitness, record.success, outcome, record.lost,
+                        record.progress_earned)
         return True
 
     def _emit(self, e: Experience) -> None:

@@ -278,14 +278,15 @@ class Populations:
                outcome: np.ndarray | None = None, lost: bool = False, progress: float = 0.0) -> None:
         """An execution's result: Eq. 5 in P_s, Eq. 7 and a promotion check in P_d. ``outcome`` (the objects'
         final positions) updates the individual's novelty the same way, where the rank reads it (else the archive
-        of outcomes would grow the populations file for nothing), and ``progress`` (along the task's formula) its
-        progress. An execution that ``lost`` an object (it left the table, which ends the episode) is worth
-        neither, and its outcome stays out of the archive: the farthest outcome is off the table, and ranked by
-        it P_s kept sequences that knock the object away. The genes stay as they are."""
+        of outcomes would grow the populations file for nothing), and ``progress`` (along the task's formula, as
+        ``EpisodeRecord.progress_earned`` credits it) its progress. An execution that ``lost`` an object (it left
+        the table, which ends the episode) earns no novelty, and its outcome stays out of the archive: the
+        farthest outcome is off the table, and ranked by it P_s kept sequences that knock the object away. The
+        genes stay as they are."""
         if outcome is not None and self.config.rank == 'novelty':
             self._blend(individual, 'novelty', 0.0 if lost else self.novelty(outcome), source)
         if self.config.rank == 'progress':
-            self._blend(individual, 'progress', 0.0 if lost else progress, source)
+            self._blend(individual, 'progress', progress, source)
         if source == SUCCESS:
             self.update_success(individual, f, success)
         else:

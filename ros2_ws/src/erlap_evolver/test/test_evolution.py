@@ -340,7 +340,7 @@ def test_an_execution_that_lost_an_object_earns_no_novelty():
 
 
 
-def test_progress_breaks_ties_of_fitness_follows_eq_5_and_eq_7_and_earns_nothing_when_the_object_is_lost():
+def test_progress_breaks_ties_of_fitness_and_follows_eq_5_and_eq_7():
     p = populations(rank='progress', success_size=2)
     grasped, idle = individual(0.0, 'grasped'), individual(0.0, 'idle')
     for ind in (grasped, idle):
@@ -349,7 +349,7 @@ def test_progress_breaks_ties_of_fitness_follows_eq_5_and_eq_7_and_earns_nothing
     p.record(idle, 'p_s', 0.0, False, progress=0.0)
     assert grasped.progress == pytest.approx(0.1 / 3)              # Eq. 5: 0.9 * 0 + 0.1 * 1/3
     assert p.merit(grasped) > p.merit(idle) and p.merit(individual(0.1)) > p.merit(grasped)   # fitness first
-    p.record(grasped, 'p_s', 0.0, False, np.zeros(3), lost=True, progress=2 / 3)   # knocked off: worth nothing
+    p.record(grasped, 'p_s', 0.0, False, progress=0.0)             # an execution that earned none
     assert grasped.progress == pytest.approx(0.9 * 0.1 / 3)
     child = Individual('pd-1', idle.genes, 0.0, 'mutation_gauss', 0)
     p._enter_development(child)

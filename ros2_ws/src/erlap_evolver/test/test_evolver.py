@@ -74,6 +74,20 @@ def test_executions_that_lose_the_object_leave_the_novelty_archive_empty():
     assert all(i.novelty == 0.0 for i in [*pops.success, *pops.development])
 
 
+def test_executions_that_lose_the_object_earn_no_progress():
+    env = EmbeddedEnv('lift', 'sparse')
+    losing = LosingEnv(env)
+    evolver = make(losing, lambda e: None, rank='progress')
+    records = [roll_out(losing, oracle_choice(env), lambda e: None, f'rl-{seed}', seed) for seed in (1, 2)]
+    assert all(r.lost and r.progress == pytest.approx(1 / 3) for r in records)   # grasped, then "lost"
+    for record in records:
+        evolver.offer(record)
+    while evolver.step():
+        pass
+    pops = evolver.populations
+    assert pops.executions > 0 and all(i.progress == 0.0 for i in [*pops.success, *pops.development])
+
+
 def test_the_sim_s_progress_along_the_formula_reaches_the_populations():
     env = EmbeddedEnv('lift', 'sparse')
     evolver = make(env, lambda e: None, rank='progress')

@@ -14,6 +14,8 @@ beside it, and counts total env steps (every source's primitives) until the firs
   novelty         the same, P_s ranking ties of fitness by novelty (at fitness 0, every individual ties)
   success_first   the same, P_s ranked by success rate first
   progress        the same, P_s ranking ties of fitness by progress along the task's LTL formula
+  <rank>+kept     that rank with keep_instantiated_successes: an execution of re-instantiated genes that
+                  reached the goal joins P_s as the sequence it ran
 It also counts the successful episodes within the budget: a first success that the populations carry
 multiplies. Re-instantiated primitives get uniformly random parameters, as the stand-in's would be. The
 figure holds until the learner's first success only: after it, the learner learns, which this bench
@@ -36,7 +38,9 @@ from erlap_evolver.operators import Library
 from erlap_evolver.population import EvolverConfig, Populations
 from erlap_sim.embedded import EmbeddedEnv
 
-VARIANTS = ('random', 'fitness', 'novelty', 'success_first', 'progress')
+RANKED = ('fitness', 'novelty', 'success_first', 'progress')
+KEPT = '+kept'
+VARIANTS = ('random', *RANKED, *(rank + KEPT for rank in RANKED))
 EVOLVER_SEED_OFFSET = 1_000_003       # the evolver's placements, apart from the stand-in learner's
 
 
@@ -68,14 +72,16 @@ class Watched:
         return out
 
 
-def make_evolver(env: Watched, rank: str, seed: int, emit) -> Evolver:
+def make_evolver(env: Watched, variant: str, seed: int, emit) -> Evolver:
     info = env.info
+    rank, kept = variant.removesuffix(KEPT), variant.endswith(KEPT)
     library = Library.from_info(info)
     rng = np.random.default_rng(seed + 1)
 
     def instantiate(_state, ptype):
         return rng.uniform(-1, 1, info.space.param_dims[info.space.types.index(ptype)]).astype(np.float32)
-    return Evolver(Populations(library, EvolverConfig(rank=rank, seed=seed)), env, SceneFrames(env.spec),
+    config = EvolverConfig(rank=rank, seed=seed, keep_instantiated_successes=kept)
+    return Evolver(Populations(library, config), env, SceneFrames(env.spec),
                    instantiate, emit, rng)
 
 
@@ -105,7 +111,8 @@ def run(task: str, variant: str, seed: int, budget: int) -> dict:
             'first_success': first and first[0], 'first_source': first and first[1],
             'furthest': {'rl': learner_env.furthest, 'evolver': evolver_env.furthest if evolver else None},
             'successes': [s for s, _ in successes], 'by_source': {src: sum(1 for _, s in successes if s == src)
-                                                               for src in ('rl', 'p_s', 'p_d')}}
+                                                               for src in ('rl', 'p_s', 'p_d')},
+            'instantiated_kept': evolver.populations.instantiated_kept if evolver else 0}
 
 
 def mean_furthest(rows: list[dict], side: str) -> str:
@@ -196,7 +203,7 @@ def main() -> None:
                 r = results[-1]
                 print(f'  {task} {variant} seed {seed}: first success at {r["first_success"] or "—"} env steps '
                       f'({r["first_source"] or "none"}), {len(r["successes"])} in {r["env_steps"]:,}, furthest '
-                      f'progress {r["furthest"]} '
+                      f'progress {r["furthest"]}, by source {r["by_source"]}, kept {r["instantiated_kept"]} '
                       f'[{time.monotonic() - t0:.0f} s]', flush=True)
                 (out / 'first_success.json').write_text(json.dumps(results, indent=1) + '\n')
     print(f'\nsparse reward, {args.env_steps:,} total env steps per run, seeds {args.first_seed}-'

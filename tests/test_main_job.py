@@ -231,3 +231,6 @@ def test_every_variant_of_compare_parses_and_has_a_colour_of_its_own():
     assert [n.params.get('hold_temperatures_until_success') for n in hold if n.package == 'erlap_learner'] == [True]
     explore = run_graph(parse_args(['--task', 'reach', *VARIANTS['ERLAP-explore'][0]]), ROOT / 'runs' / 'unused')
     assert [n.params.get('warmup_until_success') for n in explore if n.package == 'erlap_learner'] == [True]
+    kept = run_graph(parse_args(['--task', 'reach', *VARIANTS['ERLAP-progress+kept'][0]]), ROOT / 'runs' / 'unused')
+    assert [(n.params.get('rank'), n.params.get('keep_instantiated_successes'))
+            for n in kept if n.package == 'erlap_evolver'] == [('progress', True)]

@@ -176,6 +176,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument('--rank', choices=RANKS,
                         help="what P_s keeps: the fittest (the paper's), success rate first, or the fittest with ties "
                              "broken by novelty or by progress along the task's LTL formula")
+    parser.add_argument('--keep-instantiated-successes', action='store_true',
+                        help='an evolver execution whose re-instantiated primitives reached the goal joins P_s as '
+                             'the sequence it ran')
     parser.add_argument('--max-length', type=int, default=TASK_CAP,
                         help="cap L on the execution length (default: the task's own)")
     parser.add_argument('--seed', type=int, default=0)
@@ -219,6 +222,8 @@ def run_graph(args, run: Path) -> list[graph.NodeSpec]:
         if node.package == 'erlap_evolver':
             node.params.update({name: value for name, value in (('gene_frame', args.gene_frame), ('rank', args.rank))
                                 if value is not None})
+            if args.keep_instantiated_successes:
+                node.params['keep_instantiated_successes'] = True
     return nodes
 
 

@@ -29,6 +29,9 @@
                                       # progress (fitness, then the share of the task's LTL formula met)
     novelty_k: 10                     # novelty: mean distance of an outcome to its k nearest earlier ones
     novelty_archive: 2000             # ... among the last this many
+    keep_instantiated_successes: false  # an execution whose re-instantiated primitives reached the goal joins
+                                      # P_s as the sequence it ran (otherwise the learner instantiates the
+                                      # primitives again at every execution, and the success may not recur)
     success_size: 10                  # |P_s|
     development_size: 40              # |P_d|
     evolve_every: 10                  # T: RL episodes between generations

@@ -16,6 +16,8 @@ from .frames import SceneFrames
 from .operators import Gene
 from .population import DEVELOPMENT, SUCCESS, Individual, Populations
 
+INSTANTIATED = 'instantiated'      # origin of a sequence kept as an execution of re-instantiated genes ran it
+
 PLACEMENTS = ('fresh', 'own')
 
 
@@ -44,8 +46,9 @@ class Evolver:
         self.rl_steps = 0          # primitives of the RL sequences received
         self.own_steps = 0         # primitives executed here
 
-    def individual(self, record: EpisodeRecord) -> Individual:
-        """S_RL as an individual, its genes in the evolver's frame; ValueError if the library refuses it."""
+    def individual(self, record: EpisodeRecord, origin: str = 'rl') -> Individual:
+        """S_RL (or, with ``origin`` 'instantiated', a sequence the populations ran) as an individual, its
+        genes in the evolver's frame; ValueError if the library refuses it."""
         genes = [Gene(t, p) for t, p in record.primitives]
         if not self.populations.library.valid(genes):
             raise ValueError(f"{record.episode_id!r} is not a valid sequence of this task's library")
@@ -54,7 +57,7 @@ class Evolver:
                 genes = self.frames.encode_sequence(genes, record.states)
             else:
                 self.warn(f'RL sequence {record.episode_id!r} carries no start states: kept as world-frame genes')
-        return Individual(record.episode_id, genes, record.fitness, 'rl', record.seed,
+        return Individual(record.episode_id, genes, record.fitness, origin, record.seed,
                           success_rate=float(record.success), progress=record.progress_earned)
 
     def offer(self, record: EpisodeRecord) -> None:
@@ -87,6 +90,9 @@ class Evolver:
                 self.frames.outcome(record.final_state)
             pops.record(individual, source, record.fitness, record.success, outcome, record.lost,
                         record.progress_earned)
+            if record.success and individual.needs_instantiation and pops.config.keep_instantiated_successes:
+                # what the learner instantiated this time is not in the genes: keep the sequence that succeeded
+                pops.offer_instantiated(self.individual(record, INSTANTIATED))
         return True
 
     def _emit(self, e: Experience) -> None:

@@ -172,8 +172,8 @@ class EvolverNode(Node):
         self.get_logger().info(
             f'P_s {s["success_size"]} (best {s["success_best"]:.3f}, mean {s["success_mean"]:.3f}) | P_d '
             f'{s["development_size"]} (best {s["development_best"]:.3f}) | rl seen {s["rl_sequences_seen"]} | '
-            f'executions {s["executions"]} ({s["instantiations"]} primitives instantiated) | '
-            f'generations {self.populations.generations}')
+            f'executions {s["executions"]} ({s["instantiations"]} primitives instantiated, '
+            f'{self.populations.instantiated_kept} successes kept) | generations {self.populations.generations}')
 
     def run(self) -> None:
         self.connect()

@@ -8,6 +8,8 @@ offspring of P_s and is explored by UCB. Every rule is a method named after what
   sample_development  UCB: U_i = inf if n_i = 0 else L f_i + C sqrt(log N / n_i) (Eq. 6);
                     update_development: f_i <- ((n_i - 1) f_i + f) / n_i (Eq. 7)
   promote           the best of P_d replaces the weakest of P_s when it is better
+  offer_instantiated  (this project's option ``keep_instantiated_successes``) the sequence that an execution of
+                    re-instantiated genes ran, where it reached the goal, enters P_s as S_RL would
 "Better" is the fitness, as in the paper. ``rank: success_first`` (an option of this project) compares the
 success rate (the share of executions that reached the goal) first, and the fitness only between equal rates:
 under a dense reward, a sequence that lifts and holds can score more on average than one that stacks half
@@ -21,7 +23,9 @@ executions got, which the executor reports: before a first success P_s keeps the
 carried the object, and the operators search around those; the learner's reward is left as it is.
 ``record`` applies an execution's outcome to the individual's population. An execution never changes an
 individual's genes: one that ends early (an object lost) leaves the sequence whole, and primitives flagged
-for re-instantiation are instantiated again at every execution.
+for re-instantiation are instantiated again at every execution. So a flagged individual whose instantiation
+once reached the goal may seldom reach it again; with ``keep_instantiated_successes`` the sequence it ran
+joins P_s as a new individual (origin ``instantiated``), whose genes replay what succeeded.
 """
 
 from __future__ import annotations
@@ -42,6 +46,7 @@ from .operators import Gene, Library, OperatorConfig, crossover, mutate
 SUCCESS, DEVELOPMENT = SOURCE_SUCCESS, SOURCE_DEVELOPMENT
 FILE_VERSION = 2           # 2: the gene frame is saved; version-1 files hold world-frame genes
 RANKS = ('fitness', 'success_first', 'novelty', 'progress')   # what "better" is when P_s keeps, replaces, promotes
+EXECUTED = ('rl', 'instantiated')   # origins of sequences that entered as they ran, not as an operator's offspring
 
 
 class PopulationsMismatch(ValueError):
@@ -53,7 +58,8 @@ class Individual:
     id: str
     genes: list[Gene]
     fitness: float
-    origin: str                 # rl | crossover | mutation_replace | mutation_delete | mutation_add | mutation_gauss
+    origin: str                 # rl | instantiated | crossover | mutation_replace | mutation_delete | mutation_add |
+    #                             mutation_gauss
     seed: int                   # placement it came from (and runs on with placement "own")
     samples: int = 0            # n_i: executions since it entered its population
     success_rate: float = 0.0   # share of executions that reached the goal (Eq. 5 / Eq. 7 applied to 0 / 1)
@@ -101,6 +107,7 @@ class EvolverConfig:
     #                                 novelty: fitness, then novelty; progress: fitness, then progress
     novelty_k: int = 10             # nearest earlier outcomes a novelty is the mean distance to
     novelty_archive: int = 2000     # earlier outcomes kept for it
+    keep_instantiated_successes: bool = False   # a re-instantiated execution that reached the goal joins P_s
     operators: OperatorConfig = field(default_factory=OperatorConfig)
 
     def __post_init__(self):
@@ -133,6 +140,7 @@ class Populations:
         self.rl_seen = 0
         self.executions = 0
         self.instantiations = 0         # re-instantiated primitives executed (counted by the node)
+        self.instantiated_kept = 0      # executions of them that reached the goal, offered to P_s as they ran
         self.generations = 0
         self.next_id = 0
         # per operator: offspring that entered P_d, and those of them that reached the goal at least once
@@ -163,6 +171,12 @@ class Populations:
         """S_RL enters P_s if there is room or it beats the weakest member. Returns whether it entered.
         Also counts RL episodes; ``generation_due`` says when T of them have passed."""
         self.rl_seen += 1
+        return self._enter_success(individual)
+
+    def offer_instantiated(self, individual: Individual) -> bool:
+        """The sequence an execution of re-instantiated genes ran, where it reached the goal: it enters P_s
+        as S_RL does (room, or better than the weakest), without counting as an RL episode."""
+        self.instantiated_kept += 1
         return self._enter_success(individual)
 
     def _enter_success(self, individual: Individual) -> bool:
@@ -270,7 +284,7 @@ class Populations:
         """An execution that reached the goal; an offspring's first one counts for its operator."""
         if not success:
             return
-        if individual.goal_runs == 0 and individual.origin != 'rl':
+        if individual.goal_runs == 0 and individual.origin not in EXECUTED:
             self.successful_offspring[individual.origin] += 1
         individual.goal_runs += 1
 
@@ -349,7 +363,7 @@ class Populations:
                 'development': [i.to_json() for i in self.development],
                 'development_samples': self.development_samples, 'rl_seen': self.rl_seen,
                 'executions': self.executions, 'instantiations': self.instantiations,
-                'generations': self.generations, 'next_id': self.next_id,
+                'instantiated_kept': self.instantiated_kept, 'generations': self.generations, 'next_id': self.next_id,
                 'offspring': dict(self.offspring), 'successful_offspring': dict(self.successful_offspring),
                 'outcomes': [o.tolist() for o in self.outcomes],
                 'rng': self.rng.bit_generator.state}
@@ -368,6 +382,7 @@ class Populations:
         self.development_samples, self.rl_seen = d['development_samples'], d['rl_seen']
         self.executions, self.generations, self.next_id = d['executions'], d['generations'], d['next_id']
         self.instantiations = d['instantiations']
+        self.instantiated_kept = d.get('instantiated_kept', 0)      # older files: not counted
         self.offspring = Counter(d.get('offspring', {}))          # older files: not counted
         self.successful_offspring = Counter(d.get('successful_offspring', {}))
         self.outcomes = deque((np.asarray(o, float) for o in d.get('outcomes', [])), maxlen=self.config.novelty_archive)

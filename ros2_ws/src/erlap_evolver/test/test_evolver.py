@@ -7,9 +7,9 @@ import pytest
 from erlap_core.experience import roll_out
 from erlap_evolver.evolver import Evolver
 from erlap_evolver.frames import SceneFrames
-from erlap_evolver.operators import Library
-from erlap_evolver.population import EvolverConfig, Populations
-from erlap_sim.embedded import EmbeddedEnv, oracle_choice
+from erlap_evolver.operators import Gene, Library
+from erlap_evolver.population import EvolverConfig, Individual, Populations
+from erlap_sim.embedded import EmbeddedEnv, oracle_choice, play
 
 
 def make(env, emit, rank='fitness', **options):
@@ -106,3 +106,44 @@ def test_the_sim_s_progress_along_the_formula_reaches_the_populations():
         pass
     assert len(handed) == pops.executions > 0          # every execution hands the sim's progress on
     assert all(3 * p == pytest.approx(round(3 * p)) for p in handed) and max(handed) > 0.0, handed   # its stages
+
+
+def oracle_instantiation(env, length):
+    """Stands in for the learner's parameter networks: the oracle's parameters, planned afresh at the first of
+    every ``length`` calls (one execution of an individual of that many flagged primitives)."""
+    calls, plan = [0], [None]
+
+    def instantiate(obs, ptype):
+        if calls[0] % length == 0:
+            plan[0] = oracle_choice(env)
+        calls[0] += 1
+        chosen, params = plan[0](obs, 0)
+        assert chosen == ptype
+        return params
+    return instantiate
+
+
+@pytest.mark.parametrize('keep', [False, True])
+def test_a_success_of_re_instantiated_genes_joins_p_s_as_the_sequence_it_ran(keep):
+    env = EmbeddedEnv('lift', 'sparse')
+    solved = play(env, 1)
+    assert solved.success
+    flagged = Individual('pd-1', [Gene(t, p, reinstantiate=True) for t, p in solved.primitives], 0.0,
+                         'mutation_replace', -1)
+    pops = Populations(Library.from_info(env.info), EvolverConfig(seed=3, keep_instantiated_successes=keep))
+    pops.success.append(flagged)
+    evolver = Evolver(pops, env, SceneFrames(env.spec), oracle_instantiation(env, len(flagged.genes)),
+                      lambda e: None, np.random.default_rng(0), steps_per_rl_step=0, success_share=1.0)
+    assert evolver.step() and flagged.goal_runs == 1              # the instantiation solved a fresh placement
+    if not keep:                 # the paper's rule: what was instantiated is gone, the genes stay flagged
+        assert pops.success == [flagged] and pops.instantiated_kept == 0
+        return
+    assert pops.instantiated_kept == 1 and len(pops.success) == 2
+    kept = pops.success[1]
+    assert kept.origin == 'instantiated' and kept.success_rate == 1.0 and not kept.needs_instantiation
+    assert [g.ptype for g in kept.genes] == [g.ptype for g in flagged.genes]
+    pops.success.remove(flagged)
+    evolver.instantiate = None      # the kept sequence runs as it is: nothing may ask for parameters
+    for _ in range(3):              # fresh placements: its object-frame genes replay what succeeded
+        assert evolver.step()
+    assert kept.goal_runs == 3 and pops.success == [kept] and pops.instantiated_kept == 1

@@ -229,7 +229,11 @@ class PrimitiveEnv:
         lost = not self.task.objects_in_scene(self.data)     # an object off the table ends the episode
         success = not lost and self.task.success(self.data)
         before = self.progress
-        if not lost:                  # a lost object ends the episode where its formula stood
+        if success:
+            # the goal meets the task, whichever stages the primitives' end states showed: a primitive can
+            # carry and place in one (stack: grasp, then a release that drops cube A onto B, never "carried")
+            self.formula = True
+        elif not lost:                # a lost object ends the episode where its formula stood
             self.formula = progress(self.formula, self.task.propositions(self.data))
         reward = self._reward(success, lost, l, self.progress - before)
         # terminal (no bootstrap): the goal reached or an object lost, after which nothing can be earned;

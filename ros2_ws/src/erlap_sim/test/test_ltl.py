@@ -105,3 +105,16 @@ def test_every_reward_mode_reports_how_far_the_oracle_got_along_the_formula(task
     assert record.success and record.progress == shares[-1] == 1.0
     assert shares == sorted(shares) and all(0.0 <= s <= 1.0 for s in shares), shares
     assert env.reset(1)[0] is not None and env.env.progress == 0.0          # a new episode starts the formula again
+
+
+def test_a_success_meets_the_formula_whichever_stages_the_primitives_end_states_showed():
+    """A primitive can pass a stage between two end states (stack: grasp, then a release that drops cube A
+    onto B, with A never "carried" at a primitive's end): the goal still completes the formula, so the
+    progress is 1 and TRAPs' guidance pays its whole."""
+    env = EmbeddedEnv('lift', 'sparse' + LTL_GUIDANCE)
+    env.env.task.propositions = lambda data: set()          # no end state shows a stage
+    shares = []
+    record = roll_out(env, oracle_choice(env), lambda _: None, 'play-0', 0,
+                      on_step=lambda out: shares.append(out.progress))
+    assert record.success and shares[:-1] == [0.0] * (len(shares) - 1) and shares[-1] == 1.0
+    assert env.env.formula is True and record.fitness == pytest.approx(1.0 + LTL_PROGRESS_REWARD, abs=1e-6)

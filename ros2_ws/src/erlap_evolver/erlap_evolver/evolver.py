@@ -14,9 +14,7 @@ from erlap_core.experience import EpisodeRecord, Experience, PrimitiveEnvironmen
 from .execution import Instantiate, execute
 from .frames import SceneFrames
 from .operators import Gene
-from .population import DEVELOPMENT, SUCCESS, Individual, Populations
-
-INSTANTIATED = 'instantiated'      # origin of a sequence kept as an execution of re-instantiated genes ran it
+from .population import DEVELOPMENT, INSTANTIATED, SUCCESS, Individual, Populations
 
 PLACEMENTS = ('fresh', 'own')
 

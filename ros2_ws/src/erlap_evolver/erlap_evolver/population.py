@@ -46,7 +46,8 @@ from .operators import Gene, Library, OperatorConfig, crossover, mutate
 SUCCESS, DEVELOPMENT = SOURCE_SUCCESS, SOURCE_DEVELOPMENT
 FILE_VERSION = 2           # 2: the gene frame is saved; version-1 files hold world-frame genes
 RANKS = ('fitness', 'success_first', 'novelty', 'progress')   # what "better" is when P_s keeps, replaces, promotes
-EXECUTED = ('rl', 'instantiated')   # origins of sequences that entered as they ran, not as an operator's offspring
+INSTANTIATED = 'instantiated'   # origin of a sequence kept as an execution of re-instantiated genes ran it
+EXECUTED = ('rl', INSTANTIATED)  # origins of sequences that entered as they ran, not as an operator's offspring
 
 
 class PopulationsMismatch(ValueError):

@@ -35,12 +35,11 @@ from erlap_core.experience import roll_out
 from erlap_evolver.evolver import Evolver
 from erlap_evolver.frames import SceneFrames
 from erlap_evolver.operators import Library
-from erlap_evolver.population import EvolverConfig, Populations
+from erlap_evolver.population import RANKS, EvolverConfig, Populations
 from erlap_sim.embedded import EmbeddedEnv
 
-RANKED = ('fitness', 'novelty', 'success_first', 'progress')
 KEPT = '+kept'
-VARIANTS = ('random', *RANKED, *(rank + KEPT for rank in RANKED))
+VARIANTS = ('random', *RANKS, *(rank + KEPT for rank in RANKS))
 EVOLVER_SEED_OFFSET = 1_000_003       # the evolver's placements, apart from the stand-in learner's
 
 

@@ -58,9 +58,11 @@ table2:
     MAPLE: 3
     MAPLE+PER: 3
     TRAPs: 3
-  seeds_by_task:
+  seeds_by_task:     # ERLAP-progress+kept on every task: the candidate for the sparse default
+    lift: {ERLAP-progress+kept: 3}
+    pick_place: {ERLAP-progress+kept: 3}
     stack: {ERLAP-progress: 3, ERLAP-progress+kept: 3}   # kept: the first stacks found recur where they did not
-    put_into_drawer: {ERLAP-progress: 3}
+    put_into_drawer: {ERLAP-progress: 3, ERLAP-progress+kept: 3}
   paper:
     ERLAP: [100.0, 98.5, 81.8, 77.6]
     MAPLE: [99.1, 78.3, 0.0, 0.0]

@@ -93,6 +93,18 @@ def test_the_first_success_renders_per_cell_and_per_task(tmp_path):
     assert render_table.first_success_row('ERLAP', spec, [record]) == '| ERLAP | ? | — |'
 
 
+def test_the_sparse_table_plots_training_success_where_traps_return_holds_its_ltl_reward():
+    grid_spec = render_table.load_grid()
+    assert render_table.curve_column(grid_spec['table2']) == (1, 'training success')
+    assert render_table.curve_column(grid_spec['table1']) == (2, 'training return')
+    record = {'curve': [[100, 0.5, 1.2], [200, 1.0, 1.5]]}      # [env steps, success, return with the bonus]
+    series, = render_table.figure_series('curves', 1, [record])
+    assert series.tolist() == [[100, 0.5], [200, 1.0]]
+    assert render_table.variant_label('TRAPs', grid_spec['table1']) == 'TRAPs (return + LTL reward)'
+    assert render_table.variant_label('TRAPs', grid_spec['table2']) == 'TRAPs'
+    assert render_table.variant_label('ERLAP', grid_spec['table1']) == 'ERLAP'
+
+
 def test_the_grid_runs_only_cells_without_a_record(tmp_path, grid_root, capsys):
     # seed 0 has a record; seed 1 finished but the command stopped before writing it; seed 2 never ran
     spec = render_table.load_grid(tmp_path / 'results' / 'grid.yaml')['table1']

@@ -55,9 +55,10 @@ VARIANTS = {  # name -> (scripts/train options, share of the total steps the lea
     'TRAPs': (['--no-evolver', '--ltl'], 1.0),
 }
 MAX_DOMAIN = 101       # the highest ROS_DOMAIN_ID ROS 2 recommends on Linux
-COLORS = dict(zip(VARIANTS, ('tab:red', 'tab:pink', 'tab:orange', 'tab:olive', 'goldenrod', 'darkgoldenrod',
-                             'sienna', 'tab:cyan', 'black', 'tab:blue', 'tab:green', 'teal', 'tab:gray',
-                             'tab:brown', 'tab:purple'), strict=True))  # one each
+# one each; the grids' variants (ERLAP and its levers, the baselines) far apart
+COLORS = dict(zip(VARIANTS, ('tab:red', 'tab:pink', 'tab:orange', 'tab:olive', 'tab:cyan', 'black',
+                             'darkgoldenrod', 'sienna', 'goldenrod', 'tab:blue', 'tab:green', 'teal', 'tab:gray',
+                             'tab:brown', 'tab:purple'), strict=True))
 
 
 def read_csv(path: Path) -> list[dict]:

@@ -3,7 +3,7 @@
 The layout is the paper's: rows of algorithms, a column per task and the average, mean ± std over seeds,
 with the paper's own figures below; then whether each task meets the table's goal (goal.py), steps to 90 %
 training success and ERLAP's against the others (efficiency.py), the first success, the return curves
-(Fig. 4 / 6), the Eq. 8 proportion (Fig. 7) and one line per cell.
+(Fig. 4; training success under a sparse reward, Fig. 6), the Eq. 8 proportion (Fig. 7) and one line per cell.
 """
 
 from __future__ import annotations
@@ -152,37 +152,60 @@ def update_readme(grid: dict, root: Path = ROOT) -> None:
     readme.write_text(head + README_BEGIN + '\n' + '\n'.join(summary_table(grid, root)) + '\n' + README_END + tail)
 
 
+def curve_column(spec: dict) -> tuple[int, str]:
+    """The column of the records' curves that the first figure plots, and its name. Under a sparse reward,
+    training success: the task's reward per episode, the same for every variant (Fig. 6), where TRAPs'
+    return also holds its LTL reward. Under a dense reward, the return (Fig. 4)."""
+    return (1, 'training success') if spec['reward_mode'] == 'sparse' else (2, 'training return')
+
+
+def variant_label(variant: str, spec: dict) -> str:
+    guided = '--ltl' in VARIANTS.get(variant, ([], 1.0))[0] and spec['reward_mode'] != 'sparse'
+    return f'{variant} (return + LTL reward)' if guided else variant
+
+
+def figure_series(kind: str, column: int, runs: list[dict]) -> list[np.ndarray]:
+    if kind == 'curves':
+        return [np.array(r['curve'])[:, [0, column]] for r in runs if r['curve']]
+    return [np.array(r['proportion']) for r in runs if r['proportion']]
+
+
+def plot_variant(ax, kind: str, series: list[np.ndarray], budget: int, color, label: str) -> None:
+    if kind == 'curves':          # mean ± std over seeds, where every seed has data
+        grid = np.linspace(0, budget, 60)
+        ys = np.array([np.interp(grid, s[:, 0], s[:, 1], left=np.nan, right=np.nan) for s in series])
+        ok = np.isfinite(ys).all(0)
+        m, sd = ys[:, ok].mean(0), ys[:, ok].std(0)
+        ax.plot(grid[ok], m, color=color, label=label)
+        ax.fill_between(grid[ok], m - sd, m + sd, color=color, alpha=0.2)
+        return
+    for k, s in enumerate(series):    # one line per seed
+        ax.plot(s[:, 0], s[:, 1], color=color, alpha=0.8, label=label if k == 0 else None)
+
+
 def figures(table: str, spec: dict, records: list[dict], out_dir: Path) -> list[str]:
+    """<table>-curves.png (Fig. 4 / 6) and <table>-proportion.png (Fig. 7): one panel per task."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     tasks = list(spec['tasks'])
     cols = min(3, len(tasks))
     rows = -(-len(tasks) // cols)
+    column, measure = curve_column(spec)
     names = []
-    for kind, ylabel in (('curves', 'training return (last 100 RL episodes)'),
-                         ('proportion', 'successful / failed experience (Eq. 8)')):
+    for kind, ylabel, title in (('curves', f'{measure} (last 100 RL episodes)',
+                                 f'{measure} over env steps, mean ± std over seeds'),
+                                ('proportion', 'successful / failed experience (Eq. 8)',
+                                 'experience proportion in D, one line per seed')):
         fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
         for ax, task in zip(axes.flat, tasks):
-            column, budget = spec['tasks'][task]
+            task_column, budget = spec['tasks'][task]
             for variant in spec['variants']:
-                runs = [r for r in records if r['task'] == task and r['variant'] == variant]
-                series = [np.array(r['curve'])[:, [0, 2]] if kind == 'curves' else np.array(r['proportion'])
-                          for r in runs if (r['curve'] if kind == 'curves' else r['proportion'])]
-                if not series:
-                    continue
-                if kind == 'curves':          # mean ± std over seeds, where every seed has data
-                    grid = np.linspace(0, budget, 60)
-                    ys = np.array([np.interp(grid, s[:, 0], s[:, 1], left=np.nan, right=np.nan) for s in series])
-                    ok = np.isfinite(ys).all(0)
-                    m, sd = ys[:, ok].mean(0), ys[:, ok].std(0)
-                    ax.plot(grid[ok], m, color=COLORS.get(variant), label=variant)
-                    ax.fill_between(grid[ok], m - sd, m + sd, color=COLORS.get(variant), alpha=0.2)
-                else:
-                    for k, s in enumerate(series):
-                        ax.plot(s[:, 0], s[:, 1], color=COLORS.get(variant), alpha=0.8,
-                                label=variant if k == 0 else None)
-            ax.set_title(f'{column} ({task})')
+                series = figure_series(kind, column, [r for r in records
+                                                      if r['task'] == task and r['variant'] == variant])
+                if series:
+                    plot_variant(ax, kind, series, budget, COLORS.get(variant), variant_label(variant, spec))
+            ax.set_title(f'{task_column} ({task})')
             ax.set_xlim(0, budget)
             ax.set_xlabel('total env steps' if kind == 'curves' else 'transitions recorded')
             ax.set_ylabel(ylabel, fontsize=8)
@@ -190,8 +213,7 @@ def figures(table: str, spec: dict, records: list[dict], out_dir: Path) -> list[
                 ax.legend(fontsize=7)
         for ax in list(axes.flat)[len(tasks):]:
             ax.axis('off')
-        fig.suptitle(f'{spec["title"]}: ' + ('return over env steps, mean ± std over seeds' if kind == 'curves'
-                                              else 'experience proportion in D, one line per seed'))
+        fig.suptitle(f'{spec["title"]}: {title}')
         fig.tight_layout()
         name = f'{table}-{kind}.png'
         fig.savefig(out_dir / name, dpi=90)
@@ -309,7 +331,8 @@ def render(table: str, spec: dict, root: Path = ROOT, with_figures: bool = True)
               '', header, rule]
     lines += [first_success_row(v, spec, records) for v in spec['variants']]
     names = figures(table, spec, records, root / 'docs') if with_figures and records else []
-    for name, what in zip(names, ('Return curves (Fig. 4 / 6)', 'Experience distribution of D (Fig. 7, Eq. 8)')):
+    curves = 'Training success curves (Fig. 6)' if spec['reward_mode'] == 'sparse' else 'Return curves (Fig. 4)'
+    for name, what in zip(names, (curves, 'Experience distribution of D (Fig. 7, Eq. 8)')):
         lines += ['', f'## {what}', '', f'![{what}]({name})']
     lines += operators_section(spec, records)
     lines += cells_section(table, tasks, records, root)

@@ -95,8 +95,8 @@ def test_the_first_success_renders_per_cell_and_per_task(tmp_path):
 
 def test_the_sparse_table_plots_training_success_where_traps_return_holds_its_ltl_reward():
     grid_spec = render_table.load_grid()
-    assert render_table.curve_column(grid_spec['table2']) == (1, 'training success')
-    assert render_table.curve_column(grid_spec['table1']) == (2, 'training return')
+    assert render_table.curves_of(grid_spec['table2'])[:2] == (1, 'training success')
+    assert render_table.curves_of(grid_spec['table1'])[:2] == (2, 'training return')
     record = {'curve': [[100, 0.5, 1.2], [200, 1.0, 1.5]]}      # [env steps, success, return with the bonus]
     series, = render_table.figure_series('curves', 1, [record])
     assert series.tolist() == [[100, 0.5], [200, 1.0]]

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import NamedTuple
 
 import efficiency
 import goal
@@ -152,15 +153,23 @@ def update_readme(grid: dict, root: Path = ROOT) -> None:
     readme.write_text(head + README_BEGIN + '\n' + '\n'.join(summary_table(grid, root)) + '\n' + README_END + tail)
 
 
-def curve_column(spec: dict) -> tuple[int, str]:
-    """The column of the records' curves that the first figure plots, and its name. Under a sparse reward,
-    training success: the task's reward per episode, the same for every variant (Fig. 6), where TRAPs'
-    return also holds its LTL reward. Under a dense reward, the return (Fig. 4)."""
-    return (1, 'training success') if spec['reward_mode'] == 'sparse' else (2, 'training return')
+class Curves(NamedTuple):
+    column: int       # of a record's curve: [total env steps, training success, training return]
+    measure: str
+    heading: str
+
+
+def curves_of(spec: dict) -> Curves:
+    """What the first figure plots. Under a sparse reward, training success: the task's reward per episode,
+    the same for every variant (Fig. 6), where TRAPs' return also holds its LTL reward. Under a dense
+    reward, the return (Fig. 4)."""
+    if spec['reward_mode'] == 'sparse':
+        return Curves(1, 'training success', 'Training success curves (Fig. 6)')
+    return Curves(2, 'training return', 'Return curves (Fig. 4)')
 
 
 def variant_label(variant: str, spec: dict) -> str:
-    guided = '--ltl' in VARIANTS.get(variant, ([], 1.0))[0] and spec['reward_mode'] != 'sparse'
+    guided = '--ltl' in VARIANTS.get(variant, ([], 1.0))[0] and curves_of(spec).column == 2
     return f'{variant} (return + LTL reward)' if guided else variant
 
 
@@ -191,7 +200,7 @@ def figures(table: str, spec: dict, records: list[dict], out_dir: Path) -> list[
     tasks = list(spec['tasks'])
     cols = min(3, len(tasks))
     rows = -(-len(tasks) // cols)
-    column, measure = curve_column(spec)
+    column, measure, _ = curves_of(spec)
     names = []
     for kind, ylabel, title in (('curves', f'{measure} (last 100 RL episodes)',
                                  f'{measure} over env steps, mean ± std over seeds'),
@@ -331,8 +340,7 @@ def render(table: str, spec: dict, root: Path = ROOT, with_figures: bool = True)
               '', header, rule]
     lines += [first_success_row(v, spec, records) for v in spec['variants']]
     names = figures(table, spec, records, root / 'docs') if with_figures and records else []
-    curves = 'Training success curves (Fig. 6)' if spec['reward_mode'] == 'sparse' else 'Return curves (Fig. 4)'
-    for name, what in zip(names, (curves, 'Experience distribution of D (Fig. 7, Eq. 8)')):
+    for name, what in zip(names, (curves_of(spec).heading, 'Experience distribution of D (Fig. 7, Eq. 8)')):
         lines += ['', f'## {what}', '', f'![{what}]({name})']
     lines += operators_section(spec, records)
     lines += cells_section(table, tasks, records, root)

@@ -52,6 +52,14 @@ def test_time_to_success_is_the_first_window_at_the_level():
     assert time_to_success(rows[:200]) == {'0.9': None, '0.95': None}
 
 
+def test_a_run_s_wall_time_counts_parts_killed_before_their_summary():
+    from train import run_minutes
+    episodes = [{'wall_s': '60.0'}, {'wall_s': '1800.0'}]    # the learner's clock: 30 min over every part
+    assert run_minutes(0.0, 600.0, episodes) == 30.0          # an earlier part left no summary
+    assert run_minutes(28.0, 180.0, episodes) == 31.0         # it did: its summary plus this part
+    assert run_minutes(0.0, 90.0, []) == 1.5
+
+
 def test_compare_reports_total_steps_and_minutes_over_the_seeds_that_reached():
     from compare import steps_to
     # the counted totals of the learner's and the evolver's env steps; a run older than the count has none
@@ -94,6 +102,8 @@ def test_train_stopped_by_ctrl_c_saves_closes_evaluates_and_summarizes(tmp_path)
         try:
             wait_for(lambda: episodes_logged(run) >= 40, 240, '40 RL episodes')
             train.send_signal(signal.SIGINT)                   # what Ctrl-C sends
+            time.sleep(1.0)                                    # the nodes are stopping: a second stop, as
+            train.send_signal(signal.SIGTERM)                  # a kill of the process group adds, is ignored
             assert train.wait(300) == 0, (tmp_path / 'train.log').read_text()[-3000:]
         finally:
             if train.poll() is None:

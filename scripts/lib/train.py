@@ -103,6 +103,14 @@ class Supervisor:
                 proc.wait()
 
 
+def on_stop_signals(handler) -> None:
+    """What Ctrl-C (SIGINT) and SIGTERM do: ``signal.default_int_handler`` (raise KeyboardInterrupt; SIGTERM
+    stops as cleanly as Ctrl-C, and a shell starts background jobs with SIGINT ignored, where Python then
+    installs no handler) or ``signal.SIG_IGN``."""
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, handler)
+
+
 def stop_with_parent() -> None:
     """In a node's process before it starts: SIGTERM it (a clean stop) if scripts/train dies, even by kill -9,
     so no node outlives its run and serves the next one's calls."""
@@ -234,10 +242,7 @@ def run_graph(args, run: Path) -> list[graph.NodeSpec]:
 def supervise(supervisor: Supervisor, logs: Path, minutes: float) -> tuple[bool, str]:
     """Follow the run until the learner finishes, the budget ends, a node is past its restarts or Ctrl-C.
     Returns (interrupted, why it ended)."""
-    # SIGTERM stops as cleanly as Ctrl-C; SIGINT is set too, since a shell starts background jobs with it
-    # ignored (and Python then installs no handler)
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, signal.default_int_handler)
+    on_stop_signals(signal.default_int_handler)
     offset = 0
     try:
         while True:
@@ -249,10 +254,21 @@ def supervise(supervisor: Supervisor, logs: Path, minutes: float) -> tuple[bool,
             if ended:
                 return False, ended
     except KeyboardInterrupt:
+        # until the nodes have stopped, a second signal is ignored: ``kill`` of the whole process group, or
+        # a grid that passes its stop on, sends one, and it would cut the clean stop short of the summary
+        on_stop_signals(signal.SIG_IGN)
         print('\nstopping: the learner saves its checkpoint, the evolver its populations', flush=True)
         return True, 'interrupted'
     finally:
         follow(logs / 'learner.log', offset)
+
+
+def run_minutes(earlier: float, part_s: float, episodes: list[dict]) -> float:
+    """A run's wall time over all its parts: the earlier parts' summaries plus this part, or the learner's
+    own training clock (episodes.csv, carried over resumes) where that is more, as when a part was killed
+    before it wrote a summary."""
+    trained = float(episodes[-1]['wall_s']) / 60 if episodes else 0.0
+    return round(max(earlier + part_s / 60, trained), 2)
 
 
 def finish(args, run: Path, supervisor: Supervisor, interrupted: bool, ended: str, wall: float) -> int:
@@ -268,11 +284,11 @@ def finish(args, run: Path, supervisor: Supervisor, interrupted: bool, ended: st
         return evaluate.returncode
     result = json.loads((run / 'evaluation.json').read_text())
     subprocess.run([str(ROOT / 'scripts' / 'audit_bag'), str(run / 'bag')])
-    reached = time_to_success(read_episodes(run))
+    episodes = read_episodes(run)
+    reached = time_to_success(episodes)
     learner = read_json(run / 'learner.json')     # what the learner computed with, as it resolved it
-    # a resumed run adds its time to what the run's earlier parts took (parts killed before a summary: not counted)
     earlier = read_json(run / 'summary.json').get('wall_minutes', 0.0) if args.resume else 0.0
-    summary = {'wall_minutes': round(earlier + wall / 60, 2), 'interrupted': interrupted, 'ended': ended,
+    summary = {'wall_minutes': run_minutes(earlier, wall, episodes), 'interrupted': interrupted, 'ended': ended,
                'evaluation': result, 'training_success_reached': reached,
                'cpu': learner.get('cpu', cpu_info().record()), 'update_precision': learner.get('update_precision'),
                'restarts': supervisor.restarts, 'restart_events': supervisor.events,
@@ -325,7 +341,9 @@ def train_in(run: Path, args) -> int:
     interrupted, ended = supervise(supervisor, logs, args.minutes)
     if not interrupted and ended != 'finished':
         print(ended, file=sys.stderr if 'exited' in ended else sys.stdout, flush=True)
+    on_stop_signals(signal.SIG_IGN)               # the stop ends in at most 30 s a node
     supervisor.stop_all()
+    on_stop_signals(signal.default_int_handler)   # Ctrl-C may cut the evaluation short
     return finish(args, run, supervisor, interrupted, ended, time.monotonic() - supervisor.t0)
 
 

@@ -261,7 +261,9 @@ def run_grid(grid: dict, todo: list[Cell], jobs: int, base_domain: int, report_e
                           f'{progress(run_path(*cell), budget_of(grid, cell))}', flush=True)
     except KeyboardInterrupt:          # each run saves its state and ends
         print('stopping: the runs save their state; the same command continues them', flush=True)
-        if terminated:                 # a Ctrl-C reached the runs too; a SIGTERM reached only this process
+        # a Ctrl-C reached the runs too; a SIGTERM may have reached this process alone (a kill of the
+        # process group reached the runs as well, and scripts/train ignores the second stop)
+        if terminated:
             for proc in running:
                 proc.send_signal(signal.SIGINT)
         for proc in running:

@@ -49,28 +49,30 @@ table2:
     stack: [STA, 100000]
     put_into_drawer: [PID, 100000]
   variants:
-    ERLAP: 3
-    ERLAP-novelty: 3  # this project's: P_s breaks ties of fitness (all 0 before a first success) by novelty;
-    #                   records before an execution that lost an object earned no novelty are superseded
-    ERLAP-progress: 0  # this project's: P_s breaks ties of fitness by progress along the task's LTL formula
-    #                    (seeds_by_task: where a first success is rarest)
-    ERLAP-progress+kept: 0  # that, and a success of re-instantiated primitives joins P_s as the sequence it ran
+    ERLAP: 3          # the evolver's sparse defaults: P_s breaks ties of fitness (all 0 before a first success)
+    #                   by progress along the task's LTL formula, and a success of re-instantiated primitives
+    #                   joins it as the sequence it ran (erlap_evolver.population.SPARSE_DEFAULTS)
+    ERLAP-fitness: 0  # the paper's rule: P_s by fitness, nothing kept; ERLAP's before the sparse defaults, which
+    #                   met stack where it had 0 % and lift where one seed of it had 0 %
+    ERLAP-novelty: 0  # ties of fitness broken by novelty; records before an execution that lost an object earned
+    #                   no novelty are superseded
+    ERLAP-progress: 0  # ties broken by progress, nothing kept
     MAPLE: 3
     MAPLE+PER: 3
     TRAPs: 3
-  seeds_by_task:     # ERLAP-progress+kept on every task: the candidate for the sparse default
-    lift: {ERLAP-progress+kept: 3}
-    pick_place: {ERLAP-progress+kept: 3}
-    stack: {ERLAP-progress: 3, ERLAP-progress+kept: 3}   # kept: the first stacks found recur where they did not
-    put_into_drawer: {ERLAP-progress: 3, ERLAP-progress+kept: 3}
+  seeds_by_task:     # the levers' cells that were run, kept beside ERLAP's
+    lift: {ERLAP-fitness: 3, ERLAP-novelty: 3}
+    pick_place: {ERLAP-fitness: 3, ERLAP-novelty: 1}
+    stack: {ERLAP-fitness: 1, ERLAP-progress: 1}
+    put_into_drawer: {ERLAP-progress: 3}
   paper:
     ERLAP: [100.0, 98.5, 81.8, 77.6]
     MAPLE: [99.1, 78.3, 0.0, 0.0]
     TRAPs: [98.5, 30.5, 0.0, 0.0]
     MAPLE+PER: [99.2, 92.3, 74.6, 0.0]
   goal:
-    variants: [ERLAP, ERLAP-novelty, ERLAP-progress, ERLAP-progress+kept]   # a lever becomes ERLAP's default if
-    #                                                                         it meets the goal where ERLAP misses
+    variants: [ERLAP, ERLAP-fitness, ERLAP-novelty, ERLAP-progress]   # a lever becomes ERLAP's default if it
+    #                                                                   meets the goal where ERLAP misses
     seeds: 3
     every_seed: 50
     mean: paper       # each task's mean at or above the paper's ERLAP

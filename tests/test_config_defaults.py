@@ -7,7 +7,7 @@ import pytest
 import yaml
 from erlap_core.sim_client import SIM_PARAMETERS
 from erlap_evolver.operators import OperatorConfig
-from erlap_evolver.population import EvolverConfig
+from erlap_evolver.population import SPARSE_DEFAULTS, EvolverConfig
 from erlap_learner.learner import LearnerConfig
 from erlap_learner.sac import SACConfig
 from erlap_learner.td3 import TD3Config
@@ -33,6 +33,10 @@ def test_yaml_defaults_equal_the_dataclass_defaults(package, name, mirrored):
     values = parameters(package, name)
     for cls in mirrored:
         for key, default in defaults(cls).items():
+            if cls is EvolverConfig and key in SPARSE_DEFAULTS:
+                # a value in the file would win over the reward mode's default, in either mode
+                assert key not in values, f'{name} states {key}, which defaults by reward mode'
+                continue
             assert key in values, f'{name} does not state {cls.__name__}.{key}'
             assert values[key] == pytest.approx(default) if isinstance(default, float) else values[key] == default, \
                 f'{name}: {key} is {values[key]!r}, {cls.__name__} says {default!r}'

@@ -68,3 +68,19 @@ def test_an_unknown_placement_is_refused_with_a_clear_message(launch, tmp_path):
     assert wait_exit(evolver, 60) == 2
     assert "placement must be one of ['fresh', 'own'], not 'somewhere'" in evolver.log()
     assert 'Traceback' not in evolver.log()
+
+
+def test_the_evolver_defaults_its_rank_and_kept_successes_by_reward_mode(launch, tmp_path):
+    """Through evolver.yaml, as `ros2 run` gets it: a sparse reward's defaults, and a -p over them."""
+    from erlap_nodes import wait_for
+    cases = {(): 'dense reward: P_s ranked by fitness, successes of re-instantiated primitives not kept',
+             ('-p', 'reward_mode:=sparse'):
+                 'sparse reward: P_s ranked by progress, successes of re-instantiated primitives kept',
+             ('-p', 'reward_mode:=sparse', '-p', 'rank:=novelty', '-p', 'keep_instantiated_successes:=false'):
+                 'sparse reward: P_s ranked by novelty, successes of re-instantiated primitives not kept'}
+    for k, (extra, line) in enumerate(cases.items()):
+        evolver = start_evolver(launch, tmp_path / f'populations{k}.json', *extra)
+        # it says its ranking as it starts, then waits for a sim (none here), where a SIGINT stops it cleanly
+        wait_for(lambda: 'waiting for the sim' in evolver.log(), 120, 'the evolver to start')  # noqa: B023
+        assert line in evolver.log(), evolver.log()[-2000:]
+        assert evolver.stop() == 0

@@ -89,8 +89,13 @@ def test_train_hands_the_evolver_options_to_the_evolver_node_alone(tmp_path):
     assert not any('rank' in n.params for n in nodes if n.package != 'erlap_evolver')
     assert not any(n.package == 'erlap_evolver' for n in run_graph(parse_args(['--no-evolver']), tmp_path))
     # without the options the evolver's own params decide (evolver.yaml, or an --evolver-params file)
-    evolver = next(n for n in run_graph(parse_args(['--task', 'reach']), tmp_path) if n.package == 'erlap_evolver')
-    assert 'rank' not in evolver.params and 'gene_frame' not in evolver.params
+    for mode in ('dense', 'sparse'):       # the evolver's defaults by reward mode decide rank and kept successes
+        evolver = next(n for n in run_graph(parse_args(['--task', 'reach', '--reward-mode', mode]), tmp_path)
+                       if n.package == 'erlap_evolver')
+        assert not {'rank', 'gene_frame', 'keep_instantiated_successes'} & set(evolver.params)
+    evolver = next(n for n in run_graph(parse_args(['--task', 'reach', '--no-keep-instantiated-successes']), tmp_path)
+                   if n.package == 'erlap_evolver')
+    assert evolver.params['keep_instantiated_successes'] is False
 
 
 def test_train_stopped_by_ctrl_c_saves_closes_evaluates_and_summarizes(tmp_path):
@@ -241,8 +246,11 @@ def test_every_variant_of_compare_parses_and_has_a_colour_of_its_own():
     assert [n.params.get('hold_temperatures_until_success') for n in hold if n.package == 'erlap_learner'] == [True]
     explore = run_graph(parse_args(['--task', 'reach', *VARIANTS['ERLAP-explore'][0]]), ROOT / 'runs' / 'unused')
     assert [n.params.get('warmup_until_success') for n in explore if n.package == 'erlap_learner'] == [True]
-    kept = run_graph(parse_args(['--task', 'reach', *VARIANTS['ERLAP-progress+kept'][0]]), ROOT / 'runs' / 'unused')
-    assert [(n.params.get('rank'), n.params.get('keep_instantiated_successes'))
-            for n in kept if n.package == 'erlap_evolver'] == [('progress', True)]
+    for variant, evolver in (('ERLAP-progress+kept', ('progress', True)), ('ERLAP-fitness', ('fitness', False)),
+                             ('ERLAP-progress', ('progress', False)), ('ERLAP-novelty', ('novelty', False))):
+        nodes = run_graph(parse_args(['--task', 'reach', '--reward-mode', 'sparse', *VARIANTS[variant][0]]),
+                          ROOT / 'runs' / 'unused')
+        assert [(n.params.get('rank'), n.params.get('keep_instantiated_successes'))
+                for n in nodes if n.package == 'erlap_evolver'] == [evolver], variant
     bound = run_graph(parse_args(['--task', 'reach', *VARIANTS['ERLAP-progress+kept+bound'][0]]), ROOT / 'runs' / 'u')
     assert [n.params.get('sac.success_lower_bound') for n in bound if n.package == 'erlap_learner'] == [True]

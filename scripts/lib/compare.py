@@ -1,15 +1,17 @@
 """scripts/compare: ERLAP against its baselines at equal total environment steps, N seeds each.
 
-Variants (all the same learner, see README): ERLAP (evolver on, object-frame genes), ERLAP-world (the
-paper's world-frame genes), ERLAP-success (P_s ranked by success rate first), ERLAP-novelty and
-ERLAP-progress (ties of fitness in P_s broken by novelty or by progress along the task's LTL formula, for
-sparse rewards), ERLAP-progress+kept (that, and an execution of re-instantiated primitives that reached
-the goal joins P_s as the sequence it ran), ERLAP-progress+kept+bound (that, and the return of a
-successful episode bounds its critic targets from below), MAPLE-like (evolution off), MAPLE+PER
-(evolution off, half successful / half failed batches), MAPLE+bound (evolution off, the success lower
-bound), SAC and TD3 (flat, the atomic library), TRAPs (evolution off, the task's LTL formula progressed
-in the observation and the reward). ERLAP's learner gets half of the steps and the evolver the other
-half (its ``steps_per_rl_step`` is 1), as in the paper.
+Variants (all the same learner, see README): ERLAP (evolver on, object-frame genes, and the evolver's
+defaults for the reward mode: P_s ranked by fitness under a dense reward; under a sparse one ties of fitness
+broken by progress along the task's LTL formula, and a success of re-instantiated primitives kept as the
+sequence it ran), ERLAP-fitness (P_s by fitness and nothing kept, the paper's rule, under either reward),
+ERLAP-world (the paper's world-frame genes), ERLAP-success (P_s ranked by success rate first), ERLAP-novelty
+and ERLAP-progress (ties of fitness broken by novelty or by progress, nothing kept), ERLAP-progress+kept
+(both sparse defaults, also under a dense reward), ERLAP-progress+kept+bound (that, and the return of a
+successful episode bounds its critic targets from below), MAPLE-like (evolution off), MAPLE+PER (evolution
+off, half successful / half failed batches), MAPLE+bound (evolution off, the success lower bound), SAC and
+TD3 (flat, the atomic library), TRAPs (evolution off, the task's LTL formula progressed in the observation
+and the reward). ERLAP's learner gets half of the steps and the evolver the other half (its
+``steps_per_rl_step`` is 1), as in the paper.
 Every run is a ``scripts/train`` run directory; the comparison reads their evaluation.json and the
 audits of their bags, and writes comparison.md (a table like the paper's Tables 1-2), curves.png
 (return over total env steps, like Figs. 4/6) and proportion.png (Eq. 8 over steps, like Fig. 7).
@@ -39,9 +41,10 @@ ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = {  # name -> (scripts/train options, share of the total steps the learner runs)
     'ERLAP': ([], 0.5),
     'ERLAP-world': (['--gene-frame', 'world'], 0.5),
+    'ERLAP-fitness': (['--rank', 'fitness', '--no-keep-instantiated-successes'], 0.5),
     'ERLAP-success': (['--rank', 'success_first'], 0.5),
-    'ERLAP-novelty': (['--rank', 'novelty'], 0.5),
-    'ERLAP-progress': (['--rank', 'progress'], 0.5),
+    'ERLAP-novelty': (['--rank', 'novelty', '--no-keep-instantiated-successes'], 0.5),
+    'ERLAP-progress': (['--rank', 'progress', '--no-keep-instantiated-successes'], 0.5),
     'ERLAP-progress+kept': (['--rank', 'progress', '--keep-instantiated-successes'], 0.5),
     'ERLAP-progress+kept+bound': (['--rank', 'progress', '--keep-instantiated-successes', '--success-lower-bound'],
                                   0.5),
@@ -56,7 +59,7 @@ VARIANTS = {  # name -> (scripts/train options, share of the total steps the lea
 }
 MAX_DOMAIN = 101       # the highest ROS_DOMAIN_ID ROS 2 recommends on Linux
 # one each; the grids' variants (ERLAP and its levers, the baselines) far apart
-COLORS = dict(zip(VARIANTS, ('tab:red', 'tab:pink', 'tab:orange', 'tab:olive', 'tab:cyan', 'black',
+COLORS = dict(zip(VARIANTS, ('tab:red', 'tab:pink', 'indianred', 'tab:orange', 'tab:olive', 'tab:cyan', 'black',
                              'darkgoldenrod', 'sienna', 'goldenrod', 'tab:blue', 'tab:green', 'teal', 'tab:gray',
                              'tab:brown', 'tab:purple'), strict=True))
 

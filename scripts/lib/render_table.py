@@ -18,6 +18,7 @@ import numpy as np
 from compare import COLORS, VARIANTS
 from erlap_core.experience import MAX_EXECUTION_LENGTH
 from erlap_evolver.operators import KINDS as MUTATION_KINDS
+from erlap_evolver.population import SPARSE_DEFAULTS
 
 from results import load_grid, read_records, seed_count
 
@@ -131,7 +132,7 @@ def summary_table(grid: dict, root: Path = ROOT) -> list[str]:
     """Every task of both tables as a row, evaluation success (%) as mean (seeds) per variant: the README's.
     The last column is this project's lever where a table runs one on the task (a variant not in the paper)."""
     lines = ['| task | reward | budget (env steps) | ' + ' | '.join(SUMMARY_VARIANTS)
-             + " | ERLAP with a lever | the paper's ERLAP |", '|---' * (len(SUMMARY_VARIANTS) + 5) + '|']
+             + " | other ERLAP variants | the paper's ERLAP |", '|---' * (len(SUMMARY_VARIANTS) + 5) + '|']
     for table, spec in grid.items():
         records = read_records(root, table)
         levers = [v for v in spec['variants'] if v not in SUMMARY_VARIANTS and v not in spec['paper']]
@@ -253,12 +254,23 @@ def overlays_line(spec: dict) -> list[str]:
         f'`{path}` on {", ".join(names)}' for path, names in by_file.items()) + '.']
 
 
-def variants_line(spec: dict) -> list[str]:
-    """What each row runs: its ``scripts/train`` options (scripts/compare's variants)."""
+def variants_line(spec: dict, records: list[dict]) -> list[str]:
+    """What each row runs: its ``scripts/train`` options (scripts/compare's variants), and the names that
+    records ran under before a variant was renamed."""
+    defaults = 'the defaults'
+    if spec['reward_mode'] == 'sparse':
+        defaults += (" (the evolver's under a sparse reward: "
+                     + ', '.join(f'`{k}: {str(v).lower()}`' for k, v in SPARSE_DEFAULTS.items()) + ')')
+
     def options(variant: str) -> str:
-        return f'`{" ".join(VARIANTS[variant][0])}`' if VARIANTS[variant][0] else 'the defaults'
-    return ['', 'Each row is `scripts/train` with ' + '; '.join(f'{v}: {options(v)}' for v in spec['variants'])
-            + '. Where the evolver runs, the learner takes half of the budget\'s env steps, as in the paper.']
+        return f'`{" ".join(VARIANTS[variant][0])}`' if VARIANTS[variant][0] else defaults
+    lines = ['', 'Each row is `scripts/train` with ' + '; '.join(f'{v}: {options(v)}' for v in spec['variants'])
+             + '. Where the evolver runs, the learner takes half of the budget\'s env steps, as in the paper.']
+    renamed = sorted({(r['variant'], r['renamed_from']) for r in records if r.get('renamed_from')})
+    if renamed:
+        lines[-1] += (' Records that ran under an earlier name, with the same options (their `renamed_from`): '
+                      + '; '.join(f'{now}\'s as {was}' for now, was in renamed) + '.')
+    return lines
 
 
 def operators_section(spec: dict, records: list[dict]) -> list[str]:
@@ -320,7 +332,7 @@ def render(table: str, spec: dict, root: Path = ROOT, with_figures: bool = True)
              header[:-2] + ' | average |', rule + '---|',
              '| budget (total env steps) | ' + ' | '.join(f'{spec["tasks"][t][1]:,}' for t in tasks) + ' | |']
     lines += [success_row(v, spec, records) for v in spec['variants']]
-    lines += variants_line(spec) + overlays_line(spec) + absorbing_line(spec, records)
+    lines += variants_line(spec, records) + overlays_line(spec) + absorbing_line(spec, records)
     lines += ['', "The paper's figures (robosuite / its own sim and budgets):", '', header[:-2] + ' | average |',
               rule + '---|']
     lines += [f'| {v} (paper) | ' + ' | '.join(f'{x:g}' for x in xs) + f' | {np.mean(xs):.2f} |'

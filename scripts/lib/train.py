@@ -178,15 +178,17 @@ def parse_args(argv=None) -> argparse.Namespace:
                         help='a params file laid over the learner defaults (repeatable; later files win)')
     parser.add_argument('--evolver-params', action='append', default=[], metavar='YAML',
                         help='a params file laid over the evolver defaults (repeatable)')
-    # these two default to the evolver's params (evolver.yaml, then any --evolver-params file)
+    # these three default to the evolver's params (evolver.yaml, then any --evolver-params file; rank and kept
+    # successes by reward mode, erlap_evolver.population.SPARSE_DEFAULTS)
     parser.add_argument('--gene-frame', choices=GENE_FRAMES,
                         help="the evolver's genes: object (relative to the scene elements) or world (the paper's)")
     parser.add_argument('--rank', choices=RANKS,
-                        help="what P_s keeps: the fittest (the paper's), success rate first, or the fittest with ties "
-                             "broken by novelty or by progress along the task's LTL formula")
-    parser.add_argument('--keep-instantiated-successes', action='store_true',
+                        help="what P_s keeps: the fittest (the paper's; dense default), success rate first, or the "
+                             "fittest with ties broken by novelty or by progress along the task's LTL formula "
+                             '(sparse default)')
+    parser.add_argument('--keep-instantiated-successes', action=argparse.BooleanOptionalAction,
                         help='an evolver execution whose re-instantiated primitives reached the goal joins P_s as '
-                             'the sequence it ran')
+                             'the sequence it ran (default: with a sparse reward, not with a dense one)')
     parser.add_argument('--max-length', type=int, default=TASK_CAP,
                         help="cap L on the execution length (default: the task's own)")
     parser.add_argument('--seed', type=int, default=0)
@@ -232,10 +234,9 @@ def run_graph(args, run: Path) -> list[graph.NodeSpec]:
                 ('warmup_until_success', args.explore_until_success),
                 ('sac.success_lower_bound', args.success_lower_bound)) if value})
         if node.package == 'erlap_evolver':
-            node.params.update({name: value for name, value in (('gene_frame', args.gene_frame), ('rank', args.rank))
-                                if value is not None})
-            if args.keep_instantiated_successes:
-                node.params['keep_instantiated_successes'] = True
+            node.params.update({name: value for name, value in (
+                ('gene_frame', args.gene_frame), ('rank', args.rank),
+                ('keep_instantiated_successes', args.keep_instantiated_successes)) if value is not None})
     return nodes
 
 

@@ -22,16 +22,17 @@
                                       # decoded against the observation before each primitive; world: the paper's
     anchor_rule: nearest_xy           # an object-frame gene's anchor: the element nearest its target in x/y
                                       # when it started (nearest_xyz, grip_when_holding measured equal)
-    rank: fitness                     # what P_s keeps, replaces and promotes: fitness (paper) | success_first
-                                      # (success rate, then fitness: for dense rewards where holding pays more
-                                      # on average than a risky finish) | novelty (fitness, then novelty: for
-                                      # sparse rewards, where every fitness is 0 before a first success) |
-                                      # progress (fitness, then the share of the task's LTL formula met)
+    # rank and keep_instantiated_successes default by reward_mode, so they are not stated here (a value
+    # here would win over both modes' defaults); set them here, or with -p, to choose:
+    #   rank: fitness (dense default; the paper's) | success_first (success rate, then fitness: for dense
+    #     rewards where holding pays more on average than a risky finish) | novelty (fitness, then novelty)
+    #     | progress (sparse default: fitness, then the share of the task's LTL formula met; every fitness
+    #     is 0 before a first success)
+    #   keep_instantiated_successes: false (dense default) | true (sparse default): an execution whose
+    #     re-instantiated primitives reached the goal joins P_s as the sequence it ran (otherwise the
+    #     learner instantiates the primitives again at every execution, and the success may not recur)
     novelty_k: 10                     # novelty: mean distance of an outcome to its k nearest earlier ones
     novelty_archive: 2000             # ... among the last this many
-    keep_instantiated_successes: false  # an execution whose re-instantiated primitives reached the goal joins
-                                      # P_s as the sequence it ran (otherwise the learner instantiates the
-                                      # primitives again at every execution, and the success may not recur)
     success_size: 10                  # |P_s|
     development_size: 40              # |P_d|
     evolve_every: 10                  # T: RL episodes between generations

@@ -57,9 +57,9 @@ class EvolverNode(Node):
         # where an individual runs: 'fresh' = a new placement every execution (the environment's initial-
         # state distribution, so the fitness averages over scenes); 'own' = the placement it came from
         self.declare_parameter('placement', 'fresh')
-        for f in fields(EvolverConfig):
-            if f.name != 'operators':
-                self.declare_parameter(f.name, f.default)
+        # rank and keep_instantiated_successes default by reward mode; a params file or -p still sets them
+        for name, default in EvolverConfig.defaults(self.sim.reward_mode).items():
+            self.declare_parameter(name, default)
         for f in fields(OperatorConfig):
             self.declare_parameter(f.name, f.default)
         value = {name: p.value for name, p in self.get_parameters_by_prefix('').items()}
@@ -68,6 +68,9 @@ class EvolverNode(Node):
         self.config = EvolverConfig.from_dict(value)
         self.state_path = Path(value['state_path'])
         self.rng = np.random.default_rng(self.config.seed + 1)
+        kept = 'kept' if self.config.keep_instantiated_successes else 'not kept'
+        self.get_logger().info(f'{self.sim.reward_mode} reward: P_s ranked by {self.config.rank}, successes of '
+                               f're-instantiated primitives {kept}')
 
         self.instantiate_client = self.create_client(InstantiatePrimitive, INSTANTIATE_SERVICE)
         self.experience_pub = self.create_publisher(Transition, EXPERIENCE_TOPIC, EXPERIENCE_QOS)

@@ -29,7 +29,7 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
-from erlap_core.experience import SOURCE_DEVELOPMENT, SOURCE_SUCCESS
+from erlap_core.experience import LTL_GUIDANCE, SOURCE_DEVELOPMENT, SOURCE_SUCCESS
 
 from .frames import ANCHOR_RULES, GENE_FRAMES, OBJECT_FRAME, WORLD_FRAME
 from .operators import Gene, Library, OperatorConfig, crossover, mutate
@@ -39,6 +39,10 @@ FILE_VERSION = 2           # 2: the gene frame is saved; version-1 files hold wo
 RANKS = ('fitness', 'success_first', 'novelty', 'progress')   # what "better" is when P_s keeps, replaces, promotes
 INSTANTIATED = 'instantiated'   # origin of a sequence kept as an execution of re-instantiated genes ran it
 EXECUTED = ('rl', INSTANTIATED)  # origins of sequences that entered as they ran, not as an operator's offspring
+# Where a sparse reward's defaults differ (EvolverConfig.defaults). Every fitness is 0 until a first success,
+# so P_s breaks the ties by progress along the task's formula, and a success of re-instantiated primitives
+# joins P_s as it ran, so that it recurs. Table 2's runs chose them (docs/evolver.md).
+SPARSE_DEFAULTS = {'rank': 'progress', 'keep_instantiated_successes': True}
 
 
 class PopulationsMismatch(ValueError):
@@ -97,9 +101,11 @@ class EvolverConfig:
     anchor_rule: str = 'nearest_xy'  # how an object-frame gene picks its anchor (see frames.ANCHOR_RULES)
     rank: str = 'fitness'           # fitness: the paper's; success_first: success rate, then fitness;
     #                                 novelty: fitness, then novelty; progress: fitness, then progress
+    #                                 (the default of a sparse reward, SPARSE_DEFAULTS)
     novelty_k: int = 10             # nearest earlier outcomes a novelty is the mean distance to
     novelty_archive: int = 2000     # earlier outcomes kept for it
     keep_instantiated_successes: bool = False   # a re-instantiated execution that reached the goal joins P_s
+    #                                             (on by default for a sparse reward)
     operators: OperatorConfig = field(default_factory=OperatorConfig)
 
     def __post_init__(self):
@@ -112,6 +118,15 @@ class EvolverConfig:
                              f'{self.novelty_archive}')
         if self.anchor_rule not in ANCHOR_RULES:
             raise ValueError(f'anchor_rule must be one of {list(ANCHOR_RULES)}, not {self.anchor_rule!r}')
+
+    @classmethod
+    def defaults(cls, reward_mode: str) -> dict:
+        """Every field's default under ``reward_mode`` (but the operators'): the dataclass's, with
+        SPARSE_DEFAULTS laid over them for a sparse reward (TRAPs' guidance added or not)."""
+        values = {f.name: f.default for f in fields(cls) if f.name != 'operators'}
+        if reward_mode.removesuffix(LTL_GUIDANCE) == 'sparse':
+            values.update(SPARSE_DEFAULTS)
+        return values
 
     @classmethod
     def from_dict(cls, values: dict) -> 'EvolverConfig':

@@ -282,6 +282,18 @@ def test_rank_is_checked():
         EvolverConfig(rank='best')
 
 
+def test_a_sparse_reward_changes_only_the_rank_and_the_kept_successes():
+    dense = EvolverConfig.defaults('dense')
+    assert dense == {f: getattr(EvolverConfig(), f) for f in dense}     # the dataclass's own
+    assert (dense['rank'], dense['keep_instantiated_successes']) == ('fitness', False)
+    for mode in ('sparse', 'sparse+ltl'):
+        sparse = EvolverConfig.defaults(mode)
+        assert {k for k in dense if sparse[k] != dense[k]} == {'rank', 'keep_instantiated_successes'}
+        assert (sparse['rank'], sparse['keep_instantiated_successes']) == ('progress', True)
+        EvolverConfig.from_dict(sparse)                  # a valid config
+    assert EvolverConfig.defaults('dense+ltl') == dense
+
+
 def test_each_operator_is_credited_with_its_offspring_that_reached_the_goal():
     p = populations(seed=4)
     for f in (1.0, 2.0, 3.0):

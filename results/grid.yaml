@@ -62,7 +62,7 @@ table2:
     TRAPs: 3
   seeds_by_task:     # the levers' cells that were run, kept beside ERLAP's
     lift: {ERLAP-fitness: 3, ERLAP-novelty: 3}
-    pick_place: {ERLAP-fitness: 3, ERLAP-novelty: 1}
+    pick_place: {ERLAP-fitness: 3}            # and ERLAP-novelty seed 1, whose record stays
     stack: {ERLAP-fitness: 1, ERLAP-progress: 1}
     put_into_drawer: {ERLAP-progress: 3}
   paper:

@@ -39,6 +39,12 @@ def test_a_lever_the_grid_runs_on_some_tasks_only_is_open_there_and_not_judged_e
                           '| ERLAP-progress | — | open (no seed yet) | — |']
 
 
+def test_a_lever_run_on_fewer_seeds_than_the_goal_needs_is_not_judged_once_they_have_run():
+    assert goal.verdict([(1, 100.0)], seeds=3, floor=50, target=98.5, scheduled=0) == 'not judged (1 of 3 seeds)'
+    assert goal.verdict([(0, 100.0)], seeds=3, floor=50, target=98.5, scheduled=3) == 'open (1 of 3 seeds)'
+    assert goal.verdict([(0, 0.0)], seeds=3, floor=50, target=98.5, scheduled=1) == 'missed: seed 0 at 0 %'
+
+
 def test_the_section_says_how_the_failed_episodes_of_each_seed_below_the_floor_ended():
     spec = {'tasks': {'lift': ['LIF', 20_000], 'cleanup': ['CUP', 100_000]}, 'paper': {'ERLAP': [100.0, 97.5]},
             'variants': {'ERLAP': 3}, 'goal': {'variants': ['ERLAP'], 'seeds': 3, 'every_seed': 95}}

@@ -3,7 +3,8 @@
 A goal names the variants it judges, the seeds each task needs, the evaluation success every seed must
 reach, and optionally a mean per task (the paper's figure: ``mean: paper``) and an average over the tasks.
 A task is *missed* as soon as its records rule the goal out (a seed below the floor, or a mean that the
-seeds still to run could not lift to the target even at 100 %), *open* while seeds remain, else *met*.
+seeds still to run could not lift to the target even at 100 %), *open* while seeds remain, else *met*; a
+lever that the grid runs on fewer seeds than the goal needs is *not judged* once those have run.
 """
 
 from __future__ import annotations
@@ -19,8 +20,10 @@ def rates_of(records: list[dict], task: str, variant: str) -> list[tuple[int, fl
                   if r['task'] == task and r['variant'] == variant)
 
 
-def verdict(rates: list[tuple[int, float]], seeds: int, floor: float, target: float | None) -> str:
-    """'met', 'open (n of seeds)' or 'missed: why' for one task's seeds against the goal."""
+def verdict(rates: list[tuple[int, float]], seeds: int, floor: float, target: float | None,
+            scheduled: int | None = None) -> str:
+    """'met', 'open (n of seeds)', 'missed: why' or, for a lever the grid runs on fewer seeds than the goal
+    needs (``scheduled``), 'not judged (n of seeds)' once those have run."""
     low = [f'seed {s} at {x:.0f} %' for s, x in rates if x < floor]
     if low:
         return 'missed: ' + ', '.join(low)
@@ -30,7 +33,8 @@ def verdict(rates: list[tuple[int, float]], seeds: int, floor: float, target: fl
         if best < target:
             return f'missed: mean {np.mean(values):.1f} < {target:g}'
     if len(values) < seeds:
-        return f'open ({len(values)} of {seeds} seeds)'
+        done = scheduled is not None and len(values) >= scheduled
+        return f'{"not judged" if done else "open"} ({len(values)} of {seeds} seeds)'
     return 'met' if target is None else f'met (mean {np.mean(values):.1f})'
 
 
@@ -48,14 +52,16 @@ def section(spec: dict, records: list[dict]) -> list[str]:
         words.append(f"an average over the tasks ≥ {goal['average']:g} %")
     header = '| variant | ' + ' | '.join(spec['tasks'][t][0] for t in tasks) + ' | average |'
     lines = ['', '## The goal', '', 'This project\'s goal for the table: ' + '; '.join(words) + '. A task is missed '
-             'once its records rule that out, open while seeds remain to run.', '', header,
+             'once its records rule that out, open while seeds remain to run; not judged where the grid runs '
+             'a lever on fewer seeds.', '', header,
              '|---' * (len(tasks) + 2) + '|']
     for variant in goal['variants']:
         cells, means = [], []
         for task, target in zip(tasks, targets):
             rates = rates_of(records, task, variant)
-            cells.append(verdict(rates, seeds, floor, target) if rates else       # '—': a lever the grid runs
-                         'open (no seed yet)' if seed_count(spec, task, variant) else '—')    # elsewhere only
+            scheduled = seed_count(spec, task, variant)
+            cells.append(verdict(rates, seeds, floor, target, scheduled) if rates else   # '—': a lever the grid
+                         'open (no seed yet)' if scheduled else '—')                     # runs elsewhere only
             means += [float(np.mean([x for _, x in rates]))] if rates else []
         lines.append(f'| {variant} | ' + ' | '.join(cells) + f' | {average_verdict(goal, means, len(tasks))} |')
     return lines + failures(records, goal, tasks)

@@ -130,7 +130,7 @@ def summary_cell(records: list[dict], task: str, variant: str, planned: bool) ->
 
 def summary_table(grid: dict, root: Path = ROOT) -> list[str]:
     """Every task of both tables as a row, evaluation success (%) as mean (seeds) per variant: the README's.
-    The last column is this project's lever where a table runs one on the task (a variant not in the paper)."""
+    The second to last column holds the other ERLAP variants a table runs on the task (not in the paper)."""
     lines = ['| task | reward | budget (env steps) | ' + ' | '.join(SUMMARY_VARIANTS)
              + " | other ERLAP variants | the paper's ERLAP |", '|---' * (len(SUMMARY_VARIANTS) + 5) + '|']
     for table, spec in grid.items():

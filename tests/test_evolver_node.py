@@ -84,3 +84,6 @@ def test_the_evolver_defaults_its_rank_and_kept_successes_by_reward_mode(launch,
         wait_for(lambda: 'waiting for the sim' in evolver.log(), 120, 'the evolver to start')  # noqa: B023
         assert line in evolver.log(), evolver.log()[-2000:]
         assert evolver.stop() == 0
+        # and writes them down, for a resume to continue with (scripts/train pins them)
+        written = json.loads((tmp_path / 'evolver.json').read_text())['parameters']
+        assert f'ranked by {written["rank"]}' in line and ('not kept' in line) != written['keep_instantiated_successes']

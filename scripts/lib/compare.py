@@ -105,6 +105,7 @@ def main(argv=None) -> int:
     out = Path(args.out or ROOT / 'runs' / f'compare-{args.task}-{args.reward_mode}')
     out.mkdir(parents=True, exist_ok=True)
     runs = [(name, seed) for seed in range(args.first_seed, args.first_seed + args.seeds) for name in names]
+    failed = []
     if not args.report_only:
         todo = [(name, seed) for name, seed in runs if not finished(out / f'{name}-seed{seed}')]
         try:
@@ -113,7 +114,7 @@ def main(argv=None) -> int:
         except (ValueError, RunInUse) as e:
             parser.error(str(e))
         try:
-            run_all(jobs, out, args, base_domain)
+            failed = run_all(jobs, out, args, base_domain)
         except KeyboardInterrupt:
             print('interrupted: the same command continues the unfinished runs', file=sys.stderr)
             return 130
@@ -127,7 +128,9 @@ def main(argv=None) -> int:
                                   'wall_minutes': summary.get('wall_minutes'),
                                   **json.loads((run / 'evaluation.json').read_text())})
     report(results, out, args)
-    return 0
+    if failed:           # the table has the runs that finished; the same command runs the others again
+        print(f'failed: {", ".join(f"{name} seed {seed}" for name, seed in failed)} (see their logs)', file=sys.stderr)
+    return 1 if failed else 0
 
 
 def finished(run: Path) -> bool:
@@ -175,11 +178,13 @@ def prepare(run: Path, earlier: Path | None) -> bool:
     return True
 
 
-def run_all(jobs: list[tuple[str, int, bool]], out: Path, args, base_domain: int) -> None:
-    """Run the ``(variant, seed, resume)`` jobs, ``args.jobs`` at a time, each on a ROS domain of its own.
-    With one at a time a run's output is shown; with more, it goes to <out>/logs/<run>.log."""
+def run_all(jobs: list[tuple[str, int, bool]], out: Path, args, base_domain: int) -> list[tuple[str, int]]:
+    """Run the ``(variant, seed, resume)`` jobs, ``args.jobs`` at a time, each on a ROS domain of its own,
+    and return the (variant, seed) of those that failed. With one at a time a run's output is shown; with
+    more, it goes to <out>/logs/<run>.log."""
     free = list(range(base_domain, base_domain + args.jobs))
     running: dict[subprocess.Popen, tuple[str, int, int]] = {}
+    failed = []
     try:
         while jobs or running:
             while jobs and free:
@@ -193,6 +198,9 @@ def run_all(jobs: list[tuple[str, int, bool]], out: Path, args, base_domain: int
                     ok = proc.returncode == 0
                     print(f"== {name}, seed {seed}: {'finished' if ok else f'failed (exit {proc.returncode})'}",
                           file=sys.stdout if ok else sys.stderr, flush=True)
+                    if not ok:
+                        failed.append((name, seed))
+        return failed
     except KeyboardInterrupt:      # the runs got the same Ctrl-C: each saves its state, evaluates and ends
         print('stopping: waiting for the runs to save their state', flush=True)
         for proc in running:

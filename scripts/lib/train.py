@@ -1,7 +1,8 @@
 """scripts/train: sim, learner, evolver and recorder as separate ROS 2 processes, then evaluation, plot and summary.
 
-Leaves a run directory: config.json, logs/, checkpoints/learner.pt, populations.json, episodes.csv,
-learning_curve.png, evaluation.json/.csv, summary.json and bag/ (the recorder's MCAP bag with its audit/).
+Leaves a run directory: config.json, logs/, checkpoints/learner.pt, learner.json, populations.json,
+evolver.json, episodes.csv, learning_curve.png, evaluation.json/.csv, summary.json and bag/ (the recorder's
+MCAP bag with its audit/). ``--resume`` continues a run with the options it started with (resume.py).
 A node that exits unexpectedly is restarted (``--max-restarts`` times per node): the learner resumes
 from its checkpoint, the evolver reloads its populations, the recorder continues the bag in a new
 segment, and the others re-create their sim sessions. Ctrl-C stops every node cleanly (checkpoint and
@@ -27,6 +28,7 @@ from erlap_evolver.frames import GENE_FRAMES
 from erlap_evolver.population import RANKS
 from erlap_sim.env import resolve_cap
 from erlap_sim.tasks import TASKS
+from resume import ResumeRefused, continue_as_started, given_options, resolve_paths
 
 from results import (
     RunInUse,
@@ -162,7 +164,7 @@ def table_rl_steps(task: str, reward_mode: str, with_evolver: bool) -> int:
     return int(budget[1] * (VARIANTS['ERLAP'][1] if with_evolver else 1.0))
 
 
-def parse_args(argv=None) -> argparse.Namespace:
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description='Train ERLAP: sim, learner and evolver nodes, then evaluate.')
     parser.add_argument('--task', default='lift')
     parser.add_argument('--reward-mode', default='dense', help='dense | sparse')
@@ -209,24 +211,52 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument('--max-restarts', type=int, default=3, help='restarts per node before the run stops')
     parser.add_argument('--eval-episodes', type=int, default=100)
     parser.add_argument('--run-dir', help='default: runs/<task>-<reward mode>-<time>')
-    parser.add_argument('--resume', action='store_true', help='continue the run in --run-dir')
+    parser.add_argument('--resume', action='store_true',
+                        help='continue the run in --run-dir with the options it started with (resume.py)')
+    return parser
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    """The options of a new run, resolved; those of a resume are resolved by resume_as_started."""
+    parser = build_parser()
     args = parser.parse_args(argv)
+    if args.resume and not args.run_dir:
+        parser.error('--resume needs the --run-dir of the run to continue')
+    args.learner_params, args.evolver_params = resolve_paths(args.learner_params), resolve_paths(args.evolver_params)
     if args.ltl and not args.reward_mode.endswith(LTL_GUIDANCE):
         args.reward_mode += LTL_GUIDANCE
+    if not args.resume:
+        resolve_defaults(args)
+    return args
+
+
+def resume_as_started(args: argparse.Namespace, argv=None) -> None:
+    """The run's own options laid over ``args`` (ResumeRefused where one given differs), then resolved."""
+    run = Path(args.run_dir)
+    config = read_json(run / 'config.json')
+    if not config:
+        raise ResumeRefused(f'{run} has no config.json: there is no run there to resume')
+    given = given_options(build_parser(), argv)
+    if args.max_length == TASK_CAP:         # the task's own cap, which config.json names as it resolved it
+        given.discard('max_length')
+    for note in continue_as_started(args, given, config, read_json(run / 'evolver.json')):
+        print(f'resume: {note}', flush=True)
+    resolve_defaults(args)
+
+
+def resolve_defaults(args: argparse.Namespace) -> None:
     if args.rl_steps is None:
         args.rl_steps = table_rl_steps(args.task, args.reward_mode, with_evolver=not args.no_evolver)
     if args.task in TASKS:         # config.json names the cap the run had (an unknown task: the sim says so)
         args.max_length = resolve_cap(args.task, args.max_length)
-    return args
 
 
 def run_graph(args, run: Path) -> list[graph.NodeSpec]:
-    evolver_files = [*args.evolver_params]
     nodes = graph.training(run, args.task, args.reward_mode, args.library, args.rl_steps, args.seed,
                            with_evolver=not args.no_evolver, sims=args.sims, max_length=args.max_length,
                            replay_mode=args.replay_mode, resume=args.resume,
-                           learner_params=[Path(p).resolve() for p in args.learner_params],
-                           evolver_params=[Path(p).resolve() for p in evolver_files])
+                           learner_params=[Path(p) for p in args.learner_params],
+                           evolver_params=[Path(p) for p in args.evolver_params])
     for node in nodes:
         if node.package == 'erlap_learner':
             node.params.update({name: value for name, value in (
@@ -324,6 +354,12 @@ def main(argv=None) -> int:
         print(busy, file=sys.stderr)
         return 2
     with lock:
+        if args.resume:
+            try:
+                resume_as_started(args, argv)
+            except ResumeRefused as refused:
+                print(refused, file=sys.stderr)
+                return 2
         return train_in(run, args)
 
 

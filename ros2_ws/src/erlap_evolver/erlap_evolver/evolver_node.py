@@ -6,12 +6,15 @@
   /erlap/instantiate_primitive  (client) the learner's parameter networks, for re-instantiated primitives
   reset_episode, step_primitive (client) the sim (or a driver), in the evolver's own session
 
-Populations are saved atomically to ``state_path`` and reloaded on start. If the sim or the learner is
-absent or restarts, the node logs it, waits and retries.
+Populations are saved atomically to ``state_path`` and reloaded on start; ``evolver.json`` beside it holds
+the parameters the node runs with, as resolved (rank and kept successes by reward mode among them), so a
+resumed run can continue with them. If the sim or the learner is absent or restarts, the node logs it, waits
+and retries.
 """
 
 from __future__ import annotations
 
+import json
 import threading
 import time
 from collections import deque
@@ -71,6 +74,7 @@ class EvolverNode(Node):
         kept = 'kept' if self.config.keep_instantiated_successes else 'not kept'
         self.get_logger().info(f'{self.sim.reward_mode} reward: P_s ranked by {self.config.rank}, successes of '
                                f're-instantiated primitives {kept}')
+        self.record_settings()
 
         self.instantiate_client = self.create_client(InstantiatePrimitive, INSTANTIATE_SERVICE)
         self.experience_pub = self.create_publisher(Transition, EXPERIENCE_TOPIC, EXPERIENCE_QOS)
@@ -85,6 +89,15 @@ class EvolverNode(Node):
         self.obs_dim = 0
 
     # -- setup ----------------------------------------------------------------------------------------
+    def record_settings(self) -> None:
+        """evolver.json beside the populations: every parameter as this node resolved it."""
+        path = self.state_path.with_name('evolver.json')
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name('.evolver.json.tmp')
+        tmp.write_text(json.dumps({'reward_mode': self.sim.reward_mode, 'parameters': self.value}, indent=2,
+                                  default=list) + '\n')      # default: array parameters come as array.array
+        tmp.replace(path)
+
     def connect(self) -> None:
         info = self.sim.connect(self.stop)
         if info is None:

@@ -32,10 +32,11 @@ from pathlib import Path
 import numpy as np
 from erlap_core.cpu import machine_line
 from erlap_core.experience import roll_out
+from erlap_evolver.config import RANKS, EvolverConfig
 from erlap_evolver.evolver import Evolver
 from erlap_evolver.frames import SceneFrames
 from erlap_evolver.operators import Library
-from erlap_evolver.population import RANKS, EvolverConfig, Populations
+from erlap_evolver.population import Populations
 from erlap_sim.embedded import EmbeddedEnv
 
 KEPT = '+kept'

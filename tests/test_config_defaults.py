@@ -6,8 +6,8 @@ from pathlib import Path
 import pytest
 import yaml
 from erlap_core.sim_client import SIM_PARAMETERS
+from erlap_evolver.config import SPARSE_DEFAULTS, EvolverConfig
 from erlap_evolver.operators import OperatorConfig
-from erlap_evolver.population import SPARSE_DEFAULTS, EvolverConfig
 from erlap_learner.learner import LearnerConfig
 from erlap_learner.sac import SACConfig
 from erlap_learner.td3 import TD3Config

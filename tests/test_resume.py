@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import pytest
+from erlap_core.experience import TASK_CAP
 from erlap_nodes import ROOT
 
 
@@ -70,8 +71,7 @@ def test_an_option_that_differs_from_the_run_s_is_refused_naming_both(tmp_path):
     from resume import ResumeRefused
     run, _ = started(tmp_path, '--task', 'lift', '--seed', '1', '--rank', 'progress')
     resumed(run, '--task', 'lift', '--seed', '1')                 # the same again: fine
-    from erlap_core.experience import TASK_CAP                     # what scripts/compare passes: the task's own
-    assert resumed(run, '--max-length', str(TASK_CAP)).max_length > TASK_CAP
+    assert resumed(run, '--max-length', str(TASK_CAP)).max_length > TASK_CAP     # as scripts/compare passes it
     with pytest.raises(ResumeRefused) as refused:
         resumed(run, '--seed', '2', '--rank', 'fitness', '--no-evolver')
     message = str(refused.value)

@@ -17,8 +17,8 @@ import goal
 import numpy as np
 from compare import COLORS, VARIANTS
 from erlap_core.experience import MAX_EXECUTION_LENGTH
+from erlap_evolver.config import SPARSE_DEFAULTS
 from erlap_evolver.operators import KINDS as MUTATION_KINDS
-from erlap_evolver.population import SPARSE_DEFAULTS
 
 from results import load_grid, read_records, seed_count
 

@@ -24,8 +24,8 @@ import graph
 from compare import VARIANTS
 from erlap_core.cpu import cpu_info
 from erlap_core.experience import LTL_GUIDANCE, TASK_CAP
+from erlap_evolver.config import RANKS
 from erlap_evolver.frames import GENE_FRAMES
-from erlap_evolver.population import RANKS
 from erlap_sim.env import resolve_cap
 from erlap_sim.tasks import TASKS
 from resume import ResumeRefused, continue_as_started, given_options, resolve_paths
@@ -181,7 +181,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--evolver-params', action='append', default=[], metavar='YAML',
                         help='a params file laid over the evolver defaults (repeatable)')
     # these three default to the evolver's params (evolver.yaml, then any --evolver-params file; rank and kept
-    # successes by reward mode, erlap_evolver.population.SPARSE_DEFAULTS)
+    # successes by reward mode, erlap_evolver.config.SPARSE_DEFAULTS)
     parser.add_argument('--gene-frame', choices=GENE_FRAMES,
                         help="the evolver's genes: object (relative to the scene elements) or world (the paper's)")
     parser.add_argument('--rank', choices=RANKS,

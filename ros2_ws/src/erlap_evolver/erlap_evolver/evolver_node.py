@@ -39,10 +39,11 @@ from erlap_msgs.msg import PopulationSummary, PrimitiveSequence, Transition
 from erlap_msgs.srv import InstantiatePrimitive
 from rclpy.node import Node
 
+from .config import EvolverConfig
 from .evolver import Evolver, check_placement
 from .frames import OBJECT_FRAME, SceneFrames
 from .operators import Library, OperatorConfig
-from .population import EvolverConfig, Populations, PopulationsMismatch
+from .population import Populations, PopulationsMismatch
 
 
 class EvolverNode(Node):

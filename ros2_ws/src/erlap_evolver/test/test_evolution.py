@@ -4,8 +4,9 @@ import math
 
 import numpy as np
 import pytest
+from erlap_evolver.config import EvolverConfig
 from erlap_evolver.operators import Gene, Library, OperatorConfig, crossover, mutate, segment_length
-from erlap_evolver.population import EvolverConfig, Individual, Populations
+from erlap_evolver.population import Individual, Populations
 from hypothesis import given, settings
 from hypothesis import strategies as st
 

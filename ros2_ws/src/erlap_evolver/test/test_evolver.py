@@ -5,10 +5,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 from erlap_core.experience import roll_out
+from erlap_evolver.config import EvolverConfig
 from erlap_evolver.evolver import Evolver
 from erlap_evolver.frames import SceneFrames
 from erlap_evolver.operators import Gene, Library
-from erlap_evolver.population import EvolverConfig, Individual, Populations
+from erlap_evolver.population import Individual, Populations
 from erlap_sim.embedded import EmbeddedEnv, oracle_choice, play
 
 

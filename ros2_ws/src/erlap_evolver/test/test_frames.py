@@ -6,10 +6,11 @@ import math
 import numpy as np
 import pytest
 from erlap_core.experience import roll_out
+from erlap_evolver.config import EvolverConfig
 from erlap_evolver.execution import execute
 from erlap_evolver.frames import GRIP, SceneFrames, fold
 from erlap_evolver.operators import Gene, Library, OperatorConfig, mutate
-from erlap_evolver.population import EvolverConfig, Individual, Populations, PopulationsMismatch
+from erlap_evolver.population import Individual, Populations, PopulationsMismatch
 from erlap_sim.embedded import EmbeddedEnv, oracle_choice
 from erlap_sim.tasks import TASKS
 

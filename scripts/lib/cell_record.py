@@ -4,11 +4,11 @@ bag by source, steps to 90 %, wall time, commit and CPU (and those it started on
 from __future__ import annotations
 
 import csv
-import json
 from pathlib import Path
 
 import numpy as np
 from compare import VARIANTS
+from erlap_core.files import write_json
 from render_table import cap_of
 
 from results import read_episodes, read_json, time_to_success, total_env_steps
@@ -81,7 +81,4 @@ def build_record(run: Path, table: str, spec: dict, task: str, variant: str, see
 
 
 def write_record(path: Path, record: dict) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f'.{path.name}.tmp')
-    tmp.write_text(json.dumps(record, indent=1) + '\n')
-    tmp.replace(path)
+    write_json(path, record, indent=1)

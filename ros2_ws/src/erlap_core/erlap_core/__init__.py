@@ -7,4 +7,5 @@
   messages     conversions between those and erlap_msgs
   calls        waiting on rclpy futures, service calls, ``run_node``
   sim_client   a sim session (or a real-robot driver's) as a PrimitiveEnvironment
+  files        the small JSON files a run leaves, written atomically
 """

@@ -14,7 +14,6 @@ and retries.
 
 from __future__ import annotations
 
-import json
 import threading
 import time
 from collections import deque
@@ -24,6 +23,7 @@ from pathlib import Path
 import numpy as np
 from erlap_core.calls import call_service_retrying, run_node
 from erlap_core.experience import Experience
+from erlap_core.files import write_json
 from erlap_core.messages import experience_to_msg, floats, msg_to_record
 from erlap_core.sim_client import SimClient
 from erlap_core.topics import (
@@ -92,12 +92,8 @@ class EvolverNode(Node):
     # -- setup ----------------------------------------------------------------------------------------
     def record_settings(self) -> None:
         """evolver.json beside the populations: every parameter as this node resolved it."""
-        path = self.state_path.with_name('evolver.json')
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name('.evolver.json.tmp')
-        tmp.write_text(json.dumps({'reward_mode': self.sim.reward_mode, 'parameters': self.value}, indent=2,
-                                  default=list) + '\n')      # default: array parameters come as array.array
-        tmp.replace(path)
+        write_json(self.state_path.with_name('evolver.json'), {'reward_mode': self.sim.reward_mode,
+                                                               'parameters': self.value})
 
     def connect(self) -> None:
         info = self.sim.connect(self.stop)

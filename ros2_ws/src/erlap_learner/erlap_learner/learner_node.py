@@ -15,7 +15,6 @@ Baselines are modes: no evolver running = MAPLE-like; replay_mode per = MAPLE+PE
 from __future__ import annotations
 
 import csv
-import json
 import threading
 import time
 from dataclasses import asdict, fields
@@ -26,6 +25,7 @@ import torch
 from erlap_core.calls import run_node
 from erlap_core.cpu import cpu_info
 from erlap_core.experience import SOURCE_DEVELOPMENT, SOURCE_SUCCESS, SOURCES, EpisodeRecord, Experience
+from erlap_core.files import write_json
 from erlap_core.messages import experience_to_msg, floats, msg_to_experience, sequence_to_msg
 from erlap_core.sim_client import SimClient
 from erlap_core.topics import (
@@ -165,10 +165,7 @@ class LearnerNode(Node):
                   'cpu': cpu.record(), 'torch': torch.__version__, 'torch_threads': torch.get_num_threads(),
                   'learner': asdict(self.config), 'sac': asdict(self.learner.sac_config),   # as resolved for the task
                   'td3': asdict(self.td3_config)}
-        path = self.run_dir / 'learner.json'
-        tmp = path.with_name('.learner.json.tmp')
-        tmp.write_text(json.dumps(record, indent=2) + '\n')
-        tmp.replace(path)
+        write_json(self.run_dir / 'learner.json', record)
 
     def save(self) -> None:
         if self.learner is not None:

@@ -82,7 +82,3 @@ def continue_as_started(args: argparse.Namespace, given: set[str], config: dict,
                  "existed): they take the evolver's defaults of today's code"]
     return notes
 
-
-def resolve_paths(paths: list[str]) -> list[str]:
-    """Params files as absolute paths, so that config.json names them from any directory."""
-    return [str(Path(p).resolve()) for p in paths]

@@ -28,7 +28,7 @@ from erlap_evolver.config import RANKS
 from erlap_evolver.frames import GENE_FRAMES
 from erlap_sim.env import resolve_cap
 from erlap_sim.tasks import TASKS
-from resume import ResumeRefused, continue_as_started, given_options, resolve_paths
+from resume import ResumeRefused, continue_as_started, given_options
 
 from results import (
     RunInUse,
@@ -222,7 +222,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     args = parser.parse_args(argv)
     if args.resume and not args.run_dir:
         parser.error('--resume needs the --run-dir of the run to continue')
-    args.learner_params, args.evolver_params = resolve_paths(args.learner_params), resolve_paths(args.evolver_params)
+    # absolute, so that config.json names the params files from any directory
+    args.learner_params, args.evolver_params = ([str(Path(p).resolve()) for p in files]
+                                                for files in (args.learner_params, args.evolver_params))
     if args.ltl and not args.reward_mode.endswith(LTL_GUIDANCE):
         args.reward_mode += LTL_GUIDANCE
     if not args.resume:
@@ -237,8 +239,8 @@ def resume_as_started(args: argparse.Namespace, argv=None) -> None:
     if not config:
         raise ResumeRefused(f'{run} has no config.json: there is no run there to resume')
     given = given_options(build_parser(), argv)
-    if args.max_length == TASK_CAP:         # the task's own cap, which config.json names as it resolved it
-        given.discard('max_length')
+    if 'max_length' in given and config.get('task') in TASKS:   # compared as resolved, as config.json has it
+        args.max_length = resolve_cap(config['task'], args.max_length)
     for note in continue_as_started(args, given, config, read_json(run / 'evolver.json')):
         print(f'resume: {note}', flush=True)
     resolve_defaults(args)

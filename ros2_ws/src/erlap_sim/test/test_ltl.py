@@ -12,6 +12,7 @@ from erlap_sim.embedded import EmbeddedEnv, oracle_choice, play
 from erlap_sim.env import LTL_PROGRESS_REWARD
 from erlap_sim.ltl import Progression, parse, progress, propositions
 from erlap_sim.tasks import TASKS
+from erlap_sim.tasks.base import GRASP, REACH, box_yaw, field, pose
 
 STACK = 'F(grasped & F(lifted & F(above & F on)))'
 
@@ -118,3 +119,21 @@ def test_a_success_meets_the_formula_whichever_stages_the_primitives_end_states_
                       on_step=lambda out: shares.append(out.progress))
     assert record.success and shares[:-1] == [0.0] * (len(shares) - 1) and shares[-1] == 1.0
     assert env.env.formula is True and record.fitness == pytest.approx(1.0 + LTL_PROGRESS_REWARD, abs=1e-6)
+
+
+@pytest.mark.parametrize('task', ['lift', 'put_into_drawer'])
+def test_closed_fingers_pressed_onto_the_object_from_above_do_not_grasp_it(task):
+    """Both pads touch a cube that the closed fingers press from above (robosuite's grasp test holds), but
+    nothing is between them: the formula's grasped stays false and the progress at 0. A population ranked by
+    progress once kept only such presses and never carried the cube. The oracle's grasp holds it."""
+    env = EmbeddedEnv(task, 'sparse')
+    obs, _ = env.reset(0)
+    sim, task_ = env.env, env.env.task
+    cube, yaw = field(sim, obs, 'cube_pos'), box_yaw(field(sim, obs, 'cube_quat'))
+    env.step(*pose(sim, GRASP, cube + [0.12, 0.0, 0.0], yaw))                 # closes on nothing
+    out = env.step(*pose(sim, REACH, cube + [0.0, 0.0, 0.02], yaw))           # pads onto the top face
+    assert task_.grasped(sim.data, task_.carried_geoms) and task_.finger_gap(sim.data) < 0.001
+    assert 'grasped' not in task_.propositions(sim.data) and out.progress == 0.0
+    obs, _ = env.reset(0)
+    out = env.step(*next(sim.task.oracle(sim, obs)))                          # the oracle's grasp
+    assert task_.held(sim.data, task_.carried_geoms) and out.progress > 0.0

@@ -19,6 +19,7 @@ from erlap_core.experience import MAX_EXECUTION_LENGTH
 from erlap_core.geometry import GOAL, OBJECT, quat_yaw
 
 from .. import primitives as prim
+from ..controller import FINGER_JOINTS
 from ..primitives import Workspace
 
 if TYPE_CHECKING:
@@ -33,6 +34,10 @@ BIN_WALL_TOP = TABLE_Z + 0.05
 # the pads separates from them by ~20 microns for one 2 ms substep every ~40 ms, so a held cube tested at
 # the wrong instant counted as dropped (9 % of lift's oracle episodes failed that way).
 TOUCH_DISTANCE = 0.0005
+# Closed fingers pressed onto an object from above touch it with both pads too: the pads are the fingertip
+# boxes. Holding it keeps the pads apart by its width, 2 cm or more on every task (the nut's handle; closed
+# on nothing they stay within 0.5 mm). The formula's propositions count a grasp only with this much gap.
+HOLD_MIN_OPENING = 0.005
 
 QUARTER_TURN, NO_SYMMETRY, ROUND = math.pi / 2, 2 * math.pi, 0.0
 # What staying at the goal is worth per primitive to a learner that treats a success as absorbing: the
@@ -115,6 +120,7 @@ class Task:
         self.free_qpos = {b: model.jnt_qposadr[model.body_jntadr[self.body[b]]] for b in self.objects}
         self.pads = (model.geom('left_pad').id, model.geom('right_pad').id)
         self.grip_site = model.site('grip').id
+        self.finger_qpos = [model.jnt_qposadr[model.joint(j).id] for j in FINGER_JOINTS]
         self._fromto = np.zeros(6)
         self.rest_z: dict[str, float] = {}
         self.carried_geoms = self.geoms_of(self.carried_object) if self.carried_object else set()
@@ -150,8 +156,16 @@ class Task:
         return bool(np.all(np.abs(p[:2] - center) < inner_half) and p[2] < top)
 
     def grasped(self, data: mujoco.MjData, geoms: set[int]) -> bool:
-        """Both finger pads touch the object: robosuite's grasp test."""
+        """Both finger pads touch the object: robosuite's grasp test (the dense rewards' and successes')."""
         return self.touching(data, {self.pads[0]}, geoms) and self.touching(data, {self.pads[1]}, geoms)
+
+    def finger_gap(self, data: mujoco.MjData) -> float:
+        """Distance between the pads' inner faces."""
+        return float(sum(data.qpos[a] for a in self.finger_qpos))
+
+    def held(self, data: mujoco.MjData, geoms: set[int]) -> bool:
+        """Grasped with the object between the pads, which keeps them HOLD_MIN_OPENING apart or more."""
+        return self.grasped(data, geoms) and self.finger_gap(data) >= HOLD_MIN_OPENING
 
     @staticmethod
     def set_box_size(model: mujoco.MjModel, geom: int, half: float, density: float = 1000.0) -> None:
@@ -189,13 +203,14 @@ class Task:
         return self.pos(data, body)[2] > self.rest_z.get(body, TABLE_Z) + self.carry_rise
 
     def carried(self, data: mujoco.MjData, body: str, geoms: set[int]) -> bool:
-        """Held by both pads, raised."""
-        return self.grasped(data, geoms) and self.raised(data, body)
+        """Held between the pads, raised."""
+        return self.held(data, geoms) and self.raised(data, body)
 
     def propositions(self, data: mujoco.MjData) -> set[str]:
-        """The propositions of ``formula`` that hold now."""
+        """The propositions of ``formula`` that hold now. ``grasped`` means held: a press from above, which the
+        dense rewards' grasp test counts, can lead nowhere, and P_s ranked by progress got stuck on one."""
         true = {'goal'} if self.success(data) else set()
-        if self.carried_object and self.grasped(data, self.carried_geoms):
+        if self.carried_object and self.held(data, self.carried_geoms):
             true.add('grasped')
             if self.raised(data, self.carried_object):
                 true.add('carried')

@@ -35,8 +35,8 @@ BIN_WALL_TOP = TABLE_Z + 0.05
 # the wrong instant counted as dropped (9 % of lift's oracle episodes failed that way).
 TOUCH_DISTANCE = 0.0005
 # Closed fingers pressed onto an object from above touch it with both pads too: the pads are the fingertip
-# boxes. Holding it keeps the pads apart by its width, 2 cm or more on every task (the nut's handle; closed
-# on nothing they stay within 0.5 mm). The formula's propositions count a grasp only with this much gap.
+# boxes. Holding it keeps the pads apart by its width, 1.6 cm or more on every task (a wall of the nut;
+# closed on nothing they stay within 0.5 mm). The formula's propositions count a grasp only with this gap.
 HOLD_MIN_OPENING = 0.005
 
 QUARTER_TURN, NO_SYMMETRY, ROUND = math.pi / 2, 2 * math.pi, 0.0

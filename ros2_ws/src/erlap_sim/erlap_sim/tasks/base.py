@@ -37,7 +37,7 @@ TOUCH_DISTANCE = 0.0005
 # Closed fingers pressed onto an object from above touch it with both pads too: the pads are the fingertip
 # boxes. Holding it keeps the pads apart by its width, 1.6 cm or more on every task (a wall of the nut;
 # closed on nothing they stay within 0.5 mm). The formula's propositions count a grasp only with this gap.
-HOLD_MIN_OPENING = 0.005
+HOLD_MIN_GAP = 0.005
 
 QUARTER_TURN, NO_SYMMETRY, ROUND = math.pi / 2, 2 * math.pi, 0.0
 # What staying at the goal is worth per primitive to a learner that treats a success as absorbing: the
@@ -164,8 +164,8 @@ class Task:
         return float(sum(data.qpos[a] for a in self.finger_qpos))
 
     def held(self, data: mujoco.MjData, geoms: set[int]) -> bool:
-        """Grasped with the object between the pads, which keeps them HOLD_MIN_OPENING apart or more."""
-        return self.grasped(data, geoms) and self.finger_gap(data) >= HOLD_MIN_OPENING
+        """Grasped with the object between the pads, which keeps them HOLD_MIN_GAP apart or more."""
+        return self.grasped(data, geoms) and self.finger_gap(data) >= HOLD_MIN_GAP
 
     @staticmethod
     def set_box_size(model: mujoco.MjModel, geom: int, half: float, density: float = 1000.0) -> None:

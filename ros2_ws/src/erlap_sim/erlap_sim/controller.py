@@ -24,6 +24,16 @@ FINGER_CLOSED = 0.0    # servo setpoint when closing: the force limit, not the p
 _R_DOWN = np.diag([1.0, -1.0, -1.0])
 
 
+def finger_qpos(model: mujoco.MjModel) -> np.ndarray:
+    """The qpos addresses of the finger joints."""
+    return np.array([model.jnt_qposadr[model.joint(n).id] for n in FINGER_JOINTS])
+
+
+def gripper_width(data: mujoco.MjData, finger_qpos_addresses: np.ndarray) -> float:
+    """Distance between the finger pads' inner faces (m)."""
+    return float(data.qpos[finger_qpos_addresses].sum())
+
+
 def yaw_rotation(yaw: float) -> np.ndarray:
     """World orientation of the downward-pointing hand turned by ``yaw`` about world z."""
     c, s = math.cos(yaw), math.sin(yaw)
@@ -48,7 +58,7 @@ class ArmController:
         self.arm_dofs = np.array([model.jnt_dofadr[j] for j in joint_ids])
         self.joint_low = model.jnt_range[joint_ids, 0] + 1e-3
         self.joint_high = model.jnt_range[joint_ids, 1] - 1e-3
-        self.finger_qpos = np.array([model.jnt_qposadr[model.joint(n).id] for n in FINGER_JOINTS])
+        self.finger_qpos = finger_qpos(model)
         self.arm_actuators = np.array([model.actuator(n).id for n in ARM_JOINTS])
         self.finger_actuators = np.array([model.actuator(n).id for n in FINGER_JOINTS])
         self.grip_site = model.site('grip').id
@@ -78,7 +88,7 @@ class ArmController:
 
     def gripper_width(self) -> float:
         """Distance between the finger pads (m)."""
-        return float(self.data.qpos[self.finger_qpos].sum())
+        return gripper_width(self.data, self.finger_qpos)
 
     # -- control ------------------------------------------------------------------------------
     def step(self, pos: np.ndarray, yaw: float, finger: float) -> None:

@@ -132,7 +132,7 @@ def test_closed_fingers_pressed_onto_the_object_from_above_do_not_grasp_it(task)
     cube, yaw = field(sim, obs, 'cube_pos'), box_yaw(field(sim, obs, 'cube_quat'))
     env.step(*pose(sim, GRASP, cube + [0.12, 0.0, 0.0], yaw))                 # closes on nothing
     out = env.step(*pose(sim, REACH, cube + [0.0, 0.0, 0.02], yaw))           # pads onto the top face
-    assert task_.grasped(sim.data, task_.carried_geoms) and task_.finger_gap(sim.data) < 0.001
+    assert task_.grasped(sim.data, task_.carried_geoms) and sim.controller.gripper_width() < 0.001
     assert 'grasped' not in task_.propositions(sim.data) and out.progress == 0.0
     obs, _ = env.reset(0)
     out = env.step(*next(sim.task.oracle(sim, obs)))                          # the oracle's grasp

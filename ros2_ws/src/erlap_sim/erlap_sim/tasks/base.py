@@ -19,7 +19,7 @@ from erlap_core.experience import MAX_EXECUTION_LENGTH
 from erlap_core.geometry import GOAL, OBJECT, quat_yaw
 
 from .. import primitives as prim
-from ..controller import FINGER_JOINTS
+from ..controller import finger_qpos, gripper_width
 from ..primitives import Workspace
 
 if TYPE_CHECKING:
@@ -37,7 +37,7 @@ TOUCH_DISTANCE = 0.0005
 # Closed fingers pressed onto an object from above touch it with both pads too: the pads are the fingertip
 # boxes. Holding it keeps the pads apart by its width, 1.6 cm or more on every task (a wall of the nut;
 # closed on nothing they stay within 0.5 mm). The formula's propositions count a grasp only with this gap.
-HOLD_MIN_GAP = 0.005
+HOLD_MIN_WIDTH = 0.005
 
 QUARTER_TURN, NO_SYMMETRY, ROUND = math.pi / 2, 2 * math.pi, 0.0
 # What staying at the goal is worth per primitive to a learner that treats a success as absorbing: the
@@ -120,7 +120,7 @@ class Task:
         self.free_qpos = {b: model.jnt_qposadr[model.body_jntadr[self.body[b]]] for b in self.objects}
         self.pads = (model.geom('left_pad').id, model.geom('right_pad').id)
         self.grip_site = model.site('grip').id
-        self.finger_qpos = [model.jnt_qposadr[model.joint(j).id] for j in FINGER_JOINTS]
+        self.finger_qpos = finger_qpos(model)
         self._fromto = np.zeros(6)
         self.rest_z: dict[str, float] = {}
         self.carried_geoms = self.geoms_of(self.carried_object) if self.carried_object else set()
@@ -159,13 +159,9 @@ class Task:
         """Both finger pads touch the object: robosuite's grasp test (the dense rewards' and successes')."""
         return self.touching(data, {self.pads[0]}, geoms) and self.touching(data, {self.pads[1]}, geoms)
 
-    def finger_gap(self, data: mujoco.MjData) -> float:
-        """Distance between the pads' inner faces."""
-        return float(sum(data.qpos[a] for a in self.finger_qpos))
-
     def held(self, data: mujoco.MjData, geoms: set[int]) -> bool:
-        """Grasped with the object between the pads, which keeps them HOLD_MIN_GAP apart or more."""
-        return self.grasped(data, geoms) and self.finger_gap(data) >= HOLD_MIN_GAP
+        """Grasped with the object between the pads, which keeps them HOLD_MIN_WIDTH apart or more."""
+        return self.grasped(data, geoms) and gripper_width(data, self.finger_qpos) >= HOLD_MIN_WIDTH
 
     @staticmethod
     def set_box_size(model: mujoco.MjModel, geom: int, half: float, density: float = 1000.0) -> None:

@@ -76,14 +76,15 @@ def main() -> None:
     rng = np.random.default_rng(0)
     print(machine_line())
     print(f'{args.run}: {config["task"]} ({config["reward_mode"]}), {args.placements} fresh placements each')
-    print(f'{"population":<11} {"id":<10} {"genes":>5} {"fitness":>7} {"progress":>8}   '
+    print(f'{"population":<11} {"id":<10} {"lineage":<10} {"genes":>5} {"fitness":>7} {"progress":>8}   '
           f'{"success":>7} {"progress":>8} {"pressed":>7}')
     for name in ('success', 'development'):
         rows = []
         for entry in populations[name]:
             individual = Individual.from_json(entry)
             rows.append(replay(individual, watch, frames, args.placements, rng))
-            print(f'{"P_s" if name == "success" else "P_d":<11} {individual.id:<10} {len(individual.genes):>5} '
+            print(f'{"P_s" if name == "success" else "P_d":<11} {individual.id:<10} {individual.lineage:<10} '
+                  f'{len(individual.genes):>5} '
                   f'{individual.fitness:>7.3f} {individual.progress:>8.3f}   {rows[-1][0]:>7.0%} '
                   f'{rows[-1][1]:>8.3f} {rows[-1][2]:>4}/{args.placements}', flush=True)
         if rows:

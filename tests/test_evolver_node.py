@@ -50,6 +50,7 @@ def test_evolver_executes_rl_and_evolved_sequences_into_the_learners_buffer(laun
     last = summaries[-1]
     assert last.success_size > 0 and last.development_size > 0 and last.executions > 0
     assert last.instantiations > 0
+    assert 1 <= last.success_lineages <= last.success_size and 1 <= last.development_lineages <= last.development_size
     assert any(o.startswith('mutation_') for o in last.development_origins + last.success_origins)
 
     # the populations survive a restart of the evolver

@@ -90,7 +90,9 @@ class Evolver:
                         record.progress_earned)
             if record.success and individual.needs_instantiation and pops.config.keep_instantiated_successes:
                 # what the learner instantiated this time is not in the genes: keep the sequence that succeeded
-                pops.offer_instantiated(self.individual(record, INSTANTIATED))
+                kept = self.individual(record, INSTANTIATED)
+                kept.lineage = individual.lineage
+                pops.offer_instantiated(kept)
         return True
 
     def _emit(self, e: Experience) -> None:

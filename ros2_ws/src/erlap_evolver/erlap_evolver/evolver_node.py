@@ -183,8 +183,9 @@ class EvolverNode(Node):
         msg.header.stamp = self.get_clock().now().to_msg()
         self.summary_pub.publish(msg)
         self.get_logger().info(
-            f'P_s {s["success_size"]} (best {s["success_best"]:.3f}, mean {s["success_mean"]:.3f}) | P_d '
-            f'{s["development_size"]} (best {s["development_best"]:.3f}) | rl seen {s["rl_sequences_seen"]} | '
+            f'P_s {s["success_size"]} of {s["success_lineages"]} lineages (best {s["success_best"]:.3f}, mean '
+            f'{s["success_mean"]:.3f}) | P_d {s["development_size"]} of {s["development_lineages"]} lineages (best '
+            f'{s["development_best"]:.3f}) | rl seen {s["rl_sequences_seen"]} | '
             f'executions {s["executions"]} ({s["instantiations"]} primitives instantiated, '
             f'{self.populations.instantiated_kept} successes kept) | generations {self.populations.generations}')
 

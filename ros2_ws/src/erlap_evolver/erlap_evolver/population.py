@@ -58,6 +58,10 @@ class Individual:
     goal_runs: int = 0          # its executions that reached the goal (an offspring inherits a rate, not these)
     novelty: float = 0.0        # how far its executions' outcomes lay from earlier ones (Eq. 5 / Eq. 7 applied)
     progress: float = 0.0       # share of the task's formula its executions met (Eq. 5 / Eq. 7 applied)
+    lineage: str = ''           # id of the RL sequence (S_RL) it descends from; its own id if ''
+
+    def __post_init__(self):
+        self.lineage = self.lineage or self.id
 
     def key(self) -> tuple:
         """Identity of what gets executed: the placement seed and every primitive."""
@@ -174,12 +178,13 @@ class Populations:
                 for genes, parent in zip(crossover(a.genes, b.genes, self.library, ops, self.rng), (a, b)):
                     children.append(Individual(self.new_id('pd'), genes, max(a.fitness, b.fitness), 'crossover',
                                                parent.seed, success_rate=max(a.success_rate, b.success_rate),
-                                               progress=max(a.progress, b.progress)))
+                                               progress=max(a.progress, b.progress), lineage=parent.lineage))
             else:
                 parent = self.success[int(self.rng.integers(len(self.success)))]
                 genes, kind = mutate(parent.genes, self.library, ops, self.rng)
                 children.append(Individual(self.new_id('pd'), genes, parent.fitness, f'mutation_{kind}',
-                                           parent.seed, success_rate=parent.success_rate, progress=parent.progress))
+                                           parent.seed, success_rate=parent.success_rate, progress=parent.progress,
+                                           lineage=parent.lineage))
         # copies of existing members are dropped: crossover of two equal parents (P_s converging on one
         # sequence) would otherwise fill P_d with clones that teach nothing new
         unique = []
@@ -302,6 +307,9 @@ class Populations:
                 'success_best': sb, 'success_mean': sm, 'development_best': db, 'development_mean': dm,
                 'development_samples': self.development_samples, 'rl_sequences_seen': self.rl_seen,
                 'executions': self.executions, 'instantiations': self.instantiations,
+                # a P_s of one lineage has stopped exploring: all its offspring vary one RL sequence
+                'success_lineages': len({i.lineage for i in self.success}),
+                'development_lineages': len({i.lineage for i in self.development}),
                 'success_origins': [i.origin for i in self.success],
                 'development_origins': [i.origin for i in self.development],
                 'operators': sorted(self.offspring), 'offspring': [self.offspring[o] for o in sorted(self.offspring)],

@@ -318,6 +318,27 @@ def test_each_operator_is_credited_with_its_offspring_that_reached_the_goal():
     assert q.offspring == p.offspring and q.successful_offspring == p.successful_offspring
 
 
+
+def test_offspring_keep_the_lineage_of_their_parent_and_the_summary_counts_lineages():
+    p = populations(offspring=12, development_size=12)
+    for f, name in ((1.0, 'rl-a'), (2.0, 'rl-b'), (3.0, 'rl-c')):
+        p.offer_rl(individual(f, name, random_genes(np.random.default_rng(len(name) + int(f)), 3)))
+    assert [i.lineage for i in p.success] == ['rl-a', 'rl-b', 'rl-c']      # an RL sequence founds its own
+    children = p.evolve()
+    assert children and all(c.lineage in {'rl-a', 'rl-b', 'rl-c'} for c in children)
+    for c in children:
+        if c.origin == 'crossover':       # the two best parents; each child the one whose placement it keeps
+            assert c.lineage in {'rl-b', 'rl-c'}
+    # P_s taken over by offspring of one RL sequence: one lineage, however many individuals
+    p.success = [c for c in children if c.lineage == 'rl-c'][:2] + [i for i in p.success if i.id == 'rl-c']
+    s = p.summary()
+    assert s['success_lineages'] == 1 and s['development_lineages'] == len({c.lineage for c in p.development})
+    q = populations()
+    q.load_json(p.to_json())
+    assert [i.lineage for i in q.success] == ['rl-c'] * len(p.success)
+    legacy = {k: v for k, v in p.success[0].to_json().items() if k != 'lineage'}   # a file from before lineages
+    assert Individual.from_json(legacy).lineage == legacy['id']
+
 def test_novelty_is_the_mean_distance_to_the_nearest_earlier_outcomes_and_breaks_ties_of_fitness():
     p = populations(rank='novelty', novelty_k=2, novelty_archive=3)
     assert p.novelty(np.zeros(3)) == 0.0                      # nothing to compare with yet

@@ -142,6 +142,7 @@ def test_a_success_of_re_instantiated_genes_joins_p_s_as_the_sequence_it_ran(kee
     assert pops.instantiated_kept == 1 and len(pops.success) == 2
     kept = pops.success[1]
     assert kept.origin == 'instantiated' and kept.success_rate == 1.0 and not kept.needs_instantiation
+    assert kept.lineage == flagged.lineage == 'pd-1'     # what it ran descends from the genes it instantiated
     assert [g.ptype for g in kept.genes] == [g.ptype for g in flagged.genes]
     pops.success.remove(flagged)
     evolver.instantiate = None      # the kept sequence runs as it is: nothing may ask for parameters

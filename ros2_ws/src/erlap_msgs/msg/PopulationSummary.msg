@@ -11,6 +11,8 @@ uint64 development_samples   # N: total executions of P_d individuals
 uint64 rl_sequences_seen     # RL sequences received
 uint64 executions            # individuals executed so far (both populations)
 uint64 instantiations        # primitives whose parameters the learner's parameter networks supplied
+uint32 success_lineages      # distinct RL sequences that P_s's individuals descend from
+uint32 development_lineages  # the same for P_d
 string[] success_origins     # origin of each P_s individual
 string[] development_origins # origin of each P_d individual
 string[] operators           # the operators that made offspring so far (crossover, mutation_<kind>)

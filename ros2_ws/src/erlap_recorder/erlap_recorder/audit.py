@@ -170,7 +170,9 @@ class ExperienceAudit:
     def population(self, msg) -> None:
         self.population_rows.append({'transitions': self.transitions, 'success_best': msg.success_best,
                                      'success_mean': msg.success_mean, 'development_best': msg.development_best,
-                                     'success_size': msg.success_size, 'development_size': msg.development_size})
+                                     'success_size': msg.success_size, 'development_size': msg.development_size,
+                                     # bags recorded before the evolver counted lineages: None
+                                     'success_lineages': getattr(msg, 'success_lineages', None)})
         operators = getattr(msg, 'operators', [])       # bags recorded before the evolver counted them: none
         if operators:
             self.operators = {o: {'offspring': int(n), 'reached_goal': int(k)}
@@ -241,7 +243,15 @@ def plots(audit: ExperienceAudit, out: Path) -> None:
     ax.set_xlabel('transitions recorded')
     ax.set_ylabel('fitness (accumulated reward)')
     ax.set_title('fitness over training')
-    ax.legend(fontsize='small')
+    ax.legend(fontsize='small', loc='upper left')
+    lineages = [(r['transitions'], r['success_lineages']) for r in audit.population_rows
+                if r['success_lineages'] is not None]
+    if lineages:     # where P_s narrows to one RL sequence's offspring, its search has stopped widening
+        right = ax.twinx()
+        right.step(*zip(*lineages), where='post', color='tab:green', alpha=0.4, lw=1, label='P_s lineages')
+        right.set_ylabel('RL sequences P_s descends from')
+        right.set_ylim(0, max(n for _, n in lineages) + 1)
+        right.legend(fontsize='small', loc='upper right')
     fig.tight_layout()
     fig.savefig(out / 'fitness.png', dpi=110)
     plt.close(fig)

@@ -84,9 +84,8 @@ def main() -> None:
             individual = Individual.from_json(entry)
             rows.append(replay(individual, watch, frames, args.placements, rng))
             print(f'{"P_s" if name == "success" else "P_d":<11} {individual.id:<10} {individual.lineage:<10} '
-                  f'{len(individual.genes):>5} '
-                  f'{individual.fitness:>7.3f} {individual.progress:>8.3f}   {rows[-1][0]:>7.0%} '
-                  f'{rows[-1][1]:>8.3f} {rows[-1][2]:>4}/{args.placements}', flush=True)
+                  f'{len(individual.genes):>5} {individual.fitness:>7.3f} {individual.progress:>8.3f}   '
+                  f'{rows[-1][0]:>7.0%} {rows[-1][1]:>8.3f} {rows[-1][2]:>4}/{args.placements}', flush=True)
         if rows:
             success, progress, pressed = np.array(rows).T
             print(f'{name} population: success {success.mean():.0%}, progress {progress.mean():.3f}, '

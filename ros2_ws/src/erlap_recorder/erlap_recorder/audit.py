@@ -200,7 +200,6 @@ def plots(audit: ExperienceAudit, out: Path) -> None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-    import numpy as np
     x = [r['transitions'] for r in audit.rows]
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(x, [r['proportion'] for r in audit.rows], color='black', label='all sources')
@@ -228,6 +227,13 @@ def plots(audit: ExperienceAudit, out: Path) -> None:
     fig.savefig(out / 'types.png', dpi=110)
     plt.close(fig)
 
+    plot_fitness(audit, out, plt)
+    plot_successes(audit, out, plt)
+
+
+def plot_fitness(audit: ExperienceAudit, out: Path, plt) -> None:
+    """RL episodes' fitness and the populations', and how many RL sequences P_s descends from."""
+    import numpy as np
     fig, ax = plt.subplots(figsize=(7, 4))
     if audit.fitness_rows:
         f = np.array([r['fitness'] for r in audit.fitness_rows])
@@ -248,14 +254,13 @@ def plots(audit: ExperienceAudit, out: Path) -> None:
                 if r['success_lineages'] is not None]
     if lineages:     # where P_s narrows to one RL sequence's offspring, its search has stopped widening
         right = ax.twinx()
-        right.step(*zip(*lineages), where='post', color='tab:green', alpha=0.4, lw=1, label='P_s lineages')
+        right.step(*zip(*lineages), where='post', color='tab:purple', alpha=0.6, lw=1, label='P_s lineages')
         right.set_ylabel('RL sequences P_s descends from')
         right.set_ylim(0, max(n for _, n in lineages) + 1)
         right.legend(fontsize='small', loc='upper right')
     fig.tight_layout()
     fig.savefig(out / 'fitness.png', dpi=110)
     plt.close(fig)
-    plot_successes(audit, out, plt)
 
 
 def plot_successes(audit: ExperienceAudit, out: Path, plt, most: int = 40) -> None:

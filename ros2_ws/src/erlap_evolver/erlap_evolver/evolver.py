@@ -44,9 +44,9 @@ class Evolver:
         self.rl_steps = 0          # primitives of the RL sequences received
         self.own_steps = 0         # primitives executed here
 
-    def individual(self, record: EpisodeRecord, origin: str = 'rl') -> Individual:
-        """S_RL (or, with ``origin`` 'instantiated', a sequence the populations ran) as an individual, its
-        genes in the evolver's frame; ValueError if the library refuses it."""
+    def individual(self, record: EpisodeRecord, origin: str = 'rl', lineage: str = '') -> Individual:
+        """S_RL (or, with ``origin`` 'instantiated', a sequence the populations ran, of that individual's
+        ``lineage``) as an individual, its genes in the evolver's frame; ValueError if the library refuses it."""
         genes = [Gene(t, p) for t, p in record.primitives]
         if not self.populations.library.valid(genes):
             raise ValueError(f"{record.episode_id!r} is not a valid sequence of this task's library")
@@ -56,7 +56,7 @@ class Evolver:
             else:
                 self.warn(f'RL sequence {record.episode_id!r} carries no start states: kept as world-frame genes')
         return Individual(record.episode_id, genes, record.fitness, origin, record.seed,
-                          success_rate=float(record.success), progress=record.progress_earned)
+                          success_rate=float(record.success), progress=record.progress_earned, lineage=lineage)
 
     def offer(self, record: EpisodeRecord) -> None:
         """An RL episode: its primitives count towards the EA's share, its sequence may enter P_s, and every
@@ -90,9 +90,7 @@ class Evolver:
                         record.progress_earned)
             if record.success and individual.needs_instantiation and pops.config.keep_instantiated_successes:
                 # what the learner instantiated this time is not in the genes: keep the sequence that succeeded
-                kept = self.individual(record, INSTANTIATED)
-                kept.lineage = individual.lineage
-                pops.offer_instantiated(kept)
+                pops.offer_instantiated(self.individual(record, INSTANTIATED, individual.lineage))
         return True
 
     def _emit(self, e: Experience) -> None:

@@ -318,7 +318,6 @@ def test_each_operator_is_credited_with_its_offspring_that_reached_the_goal():
     assert q.offspring == p.offspring and q.successful_offspring == p.successful_offspring
 
 
-
 def test_offspring_keep_the_lineage_of_their_parent_and_the_summary_counts_lineages():
     p = populations(offspring=12, development_size=12)
     for f, name in ((1.0, 'rl-a'), (2.0, 'rl-b'), (3.0, 'rl-c')):
@@ -338,6 +337,7 @@ def test_offspring_keep_the_lineage_of_their_parent_and_the_summary_counts_linea
     assert [i.lineage for i in q.success] == ['rl-c'] * len(p.success)
     legacy = {k: v for k, v in p.success[0].to_json().items() if k != 'lineage'}   # a file from before lineages
     assert Individual.from_json(legacy).lineage == legacy['id']
+
 
 def test_novelty_is_the_mean_distance_to_the_nearest_earlier_outcomes_and_breaks_ties_of_fitness():
     p = populations(rank='novelty', novelty_k=2, novelty_archive=3)

@@ -29,6 +29,13 @@ def test_the_plan_estimates_each_cell_from_the_rates_of_this_cpu_s_records(tmp_p
     bf16 = {**amd, 'flags': ['avx2', 'fma', 'avx512_bf16']}        # MAPLE only: SAC's rate is borrowed
     borrowed, basis = estimate.rates(tmp_path, bf16)
     assert borrowed == {'MAPLE': 10_000, 'SAC': 2_000} and basis == "this CPU's records (SAC: other CPUs')"
+    zen5 = {**bf16, 'generation': 'family 26 model 2'}             # records before generations were named
+    unnamed, basis = estimate.rates(tmp_path, zen5)
+    assert unnamed == borrowed and basis.startswith("the records of this CPU's model name and flags")
+    record('lift', 'MAPLE', 5, 20_000, 0.5, cpu={**bf16, 'generation': 'family 25 model 17'})   # another one's
+    assert estimate.rates(tmp_path, zen5)[0]['MAPLE'] == 10_000
+    record('lift', 'MAPLE', 6, 20_000, 4.0, cpu=zen5)               # its own, once it has one
+    assert estimate.rates(tmp_path, zen5) == ({'MAPLE': 5_000, 'SAC': 2_000}, "this CPU's records (SAC: other CPUs')")
     assert estimate.estimate_minutes('ERLAP', 40_000, known) == pytest.approx(60)
     assert estimate.estimate_minutes('MAPLE', 40_000, known) == pytest.approx(60)     # the primitives library's rate
     assert estimate.estimate_minutes('TD3', 40_000, known) == pytest.approx(20)       # the flat one's

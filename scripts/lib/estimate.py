@@ -27,16 +27,22 @@ def rate_by_variant(records: list[dict]) -> dict[str, float]:
 
 def rates(root: Path, cpu: dict) -> tuple[dict[str, float], str]:
     """Total env steps per wall minute of each variant over its committed records (both tables), and whose
-    records they are. Records made on ``cpu`` (a CpuInfo.record(): model and flags, since two CPUs of one
-    model name can differ 2x in the learner's update) come first. A library (flat or primitives) with no
-    record on this CPU takes its variants' rates on the other CPUs. The grid ran most of them two at a time."""
+    records they are. Records made on ``cpu`` (a CpuInfo.record(): model, flags and generation, since two
+    CPUs of one model name and flags can differ 2x in the learner's update) come first; where none names
+    this generation, those of its model name and flags that name no generation (made before records did).
+    A library (flat or primitives) with no record on this CPU takes its variants' rates on the other CPUs.
+    The grid ran most of them two at a time."""
     records = [r for r in read_records(root) if r.get('wall_minutes')]
-    known = rate_by_variant([r for r in records if r.get('cpu') == cpu])
+    known, here = rate_by_variant([r for r in records if r.get('cpu') == cpu]), "this CPU's records"
+    if not known and 'generation' in cpu:
+        unnamed = {k: v for k, v in cpu.items() if k != 'generation'}
+        known = rate_by_variant([r for r in records if r.get('cpu') == unnamed])
+        here = "the records of this CPU's model name and flags, which do not name its generation"
     if not known:
         return rate_by_variant(records), 'the records of other CPUs (none was made on this one)'
     libraries_here = {flat(v) for v in known}
     borrowed = {v: x for v, x in rate_by_variant(records).items() if flat(v) not in libraries_here}
-    basis = "this CPU's records" + (f" ({', '.join(sorted(borrowed))}: other CPUs')" if borrowed else '')
+    basis = here + (f" ({', '.join(sorted(borrowed))}: other CPUs')" if borrowed else '')
     return {**known, **borrowed}, basis
 
 

@@ -103,16 +103,23 @@ def first_success_row(variant: str, spec: dict, records: list[dict]) -> str:
     return f'| {variant} | ' + ' | '.join(cells) + ' |'
 
 
+def cpu_name(cpu: dict | None) -> str:
+    """A record's CPU as the cells' table names it: the model name, and its generation where recorded."""
+    if not cpu:
+        return '?'
+    return f"{cpu['model']} {cpu['generation']}" if cpu.get('generation') else cpu['model']
+
+
 def cell_line(r: dict) -> str:
     e, steps = r['evaluation'], r['env_steps']
     to90 = f"{r['to_90']['total_env_steps']:,}" if r['to_90'] and r['to_90']['total_env_steps'] else '—'
     sources = ' / '.join(f"{steps.get(s, 0):,}" for s in ('rl', 'p_s', 'p_d'))
-    cpu = r['cpu']['model'] if r.get('cpu') else '?'
+    cpu = cpu_name(r.get('cpu'))
     started = r.get('started') or {}
     resumed_on = started.get('commit') not in (None, r['commit'])
     commit = f"{started['commit']}, then {r['commit']}" if resumed_on else r['commit']
-    if started.get('cpu') and r.get('cpu') and started['cpu']['model'] != r['cpu']['model']:
-        cpu = f"{started['cpu']['model']}, then {cpu}"
+    if started.get('cpu') and r.get('cpu') and cpu_name(started['cpu']) != cpu:
+        cpu = f"{cpu_name(started['cpu'])}, then {cpu}"
     return (f"| {r['task']} | {r['variant']} | {r['seed']} | {100 * e['success_rate']:.0f} % | {first_success(r)} | "
             f"{to90} | {sources} (total {steps['total']:,}) | {r['wall_minutes']:.0f} min | {commit} | {cpu}, "
             f"{r.get('update_precision') or '?'} |")

@@ -29,16 +29,24 @@ BF16_ISA_CAPS = frozenset({
 class CpuInfo:
     model: str
     flags: frozenset[str]
+    # 'family 26 model 2': a VM's model name can be just 'AMD EPYC', the same for CPUs whose learner
+    # updates differ 2x at the same flags; '' where /proc/cpuinfo does not say
+    generation: str = ''
 
     def vector_flags(self) -> list[str]:
         return [f for f in VECTOR_FLAGS if f in self.flags]
 
+    def name(self) -> str:
+        return f'{self.model}, {self.generation}' if self.generation else self.model
+
     def describe(self) -> str:
-        """'<model> (<the flags of VECTOR_FLAGS it has>)': what every benchmark and record names."""
-        return f'{self.model} ({" ".join(self.vector_flags()) or "no AVX2"})'
+        """'<model>, <generation> (<the flags of VECTOR_FLAGS it has>)': what every benchmark and record
+        names."""
+        return f'{self.name()} ({" ".join(self.vector_flags()) or "no AVX2"})'
 
     def record(self) -> dict:
-        return {'model': self.model, 'flags': self.vector_flags()}
+        fields = {'model': self.model, 'flags': self.vector_flags()}
+        return {**fields, 'generation': self.generation} if self.generation else fields
 
 
 def machine_line(environ=os.environ) -> str:
@@ -48,21 +56,19 @@ def machine_line(environ=os.environ) -> str:
 
 
 def cpu_info(path: str | os.PathLike = '/proc/cpuinfo') -> CpuInfo:
-    """The first processor's model name and flags; an unknown model and no flags where the file is absent
-    (not Linux)."""
-    model, flags = 'unknown CPU', frozenset()
+    """The first processor's model name, flags and generation (x86's cpu family and model numbers); an
+    unknown model and no flags where the file is absent (not Linux)."""
     try:
         text = Path(path).read_text(errors='replace')
     except OSError:
-        return CpuInfo(model, flags)
+        return CpuInfo('unknown CPU', frozenset())
+    first: dict[str, str] = {}
     for line in text.splitlines():
         key, _, value = line.partition(':')
-        key = key.strip()
-        if key == 'model name' and model == 'unknown CPU':
-            model = value.strip()
-        elif key == 'flags' and not flags:
-            flags = frozenset(value.split())
-    return CpuInfo(model, flags)
+        first.setdefault(key.strip(), value.strip())
+    family, number = first.get('cpu family'), first.get('model')
+    return CpuInfo(first.get('model name', 'unknown CPU'), frozenset(first.get('flags', '').split()),
+                   f'family {family} model {number}' if family and number else '')
 
 
 def native_bfloat16(cpu: CpuInfo, environ=os.environ) -> tuple[bool, str]:

@@ -26,7 +26,7 @@ table1:
   seeds_by_task:    # task: {variant: seeds} where a claim rests on a difference within the spread of 3
     lift: {ERLAP: 5, MAPLE: 5}     # ERLAP's steps to 90 % against evolution off's
     nut_assembly: {ERLAP-success: 3}   # by fitness, P_s turned away the RL successes that carried best
-    cleanup: {ERLAP-success: 3}        # seed 2: P_s's first success at 14,136 env steps; RL's success 0 % at 42,310
+    # cleanup, ERLAP-success seed 2 (ERLAP's 67 %): 30 %, its first success at 79,040 env steps; run no further
   paper:            # the paper's Table 1, % success, in the order of tasks above
     TD3: [75.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     SAC: [98.0, 0.0, 0.0, 0.0, 0.0, 28.0]

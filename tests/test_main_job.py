@@ -252,5 +252,7 @@ def test_every_variant_of_compare_parses_and_has_a_colour_of_its_own():
                           ROOT / 'runs' / 'unused')
         assert [(n.params.get('rank'), n.params.get('keep_instantiated_successes'))
                 for n in nodes if n.package == 'erlap_evolver'] == [evolver], variant
-    bound = run_graph(parse_args(['--task', 'reach', *VARIANTS['ERLAP-progress+kept+bound'][0]]), ROOT / 'runs' / 'u')
-    assert [n.params.get('sac.success_lower_bound') for n in bound if n.package == 'erlap_learner'] == [True]
+    for variant, rank in (('ERLAP-progress+kept+bound', 'progress'), ('ERLAP-bound', None)):
+        bound = run_graph(parse_args(['--task', 'reach', *VARIANTS[variant][0]]), ROOT / 'runs' / 'u')
+        assert [n.params.get('sac.success_lower_bound') for n in bound if n.package == 'erlap_learner'] == [True]
+        assert [n.params.get('rank') for n in bound if n.package == 'erlap_evolver'] == [rank], variant

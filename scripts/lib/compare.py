@@ -6,8 +6,9 @@ broken by progress along the task's LTL formula, and a success of re-instantiate
 sequence it ran), ERLAP-fitness (P_s by fitness and nothing kept, the paper's rule, under either reward),
 ERLAP-world (the paper's world-frame genes), ERLAP-success (P_s ranked by success rate first), ERLAP-novelty
 and ERLAP-progress (ties of fitness broken by novelty or by progress, nothing kept), ERLAP-progress+kept
-(both sparse defaults, also under a dense reward), ERLAP-progress+kept+bound (that, and the return of a
-successful episode bounds its critic targets from below), MAPLE-like (evolution off), MAPLE+PER (evolution
+(both sparse defaults, also under a dense reward), ERLAP-bound (ERLAP, and the return of a successful
+episode bounds its critic targets from below), ERLAP-progress+kept+bound (both sparse defaults and that
+bound), MAPLE-like (evolution off), MAPLE+PER (evolution
 off, half successful / half failed batches), MAPLE+bound (evolution off, the success lower bound), SAC and
 TD3 (flat, the atomic library), TRAPs (evolution off, the task's LTL formula progressed in the observation
 and the reward). ERLAP's learner gets half of the steps and the evolver the other half (its
@@ -56,12 +57,13 @@ VARIANTS = {  # name -> (scripts/train options, share of the total steps the lea
     'SAC': (['--no-evolver', '--library', 'atomic'], 1.0),
     'TD3': (['--no-evolver', '--library', 'atomic', '--algorithm', 'td3'], 1.0),
     'TRAPs': (['--no-evolver', '--ltl'], 1.0),
+    'ERLAP-bound': (['--success-lower-bound'], 0.5),
 }
 MAX_DOMAIN = 101       # the highest ROS_DOMAIN_ID ROS 2 recommends on Linux
 # one each; the grids' variants (ERLAP and its levers, the baselines) far apart
 COLORS = dict(zip(VARIANTS, ('tab:red', 'tab:pink', 'indianred', 'tab:orange', 'tab:olive', 'tab:cyan', 'black',
                              'darkgoldenrod', 'sienna', 'goldenrod', 'tab:blue', 'tab:green', 'teal', 'tab:gray',
-                             'tab:brown', 'tab:purple'), strict=True))
+                             'tab:brown', 'tab:purple', 'magenta'), strict=True))
 
 
 def read_csv(path: Path) -> list[dict]:

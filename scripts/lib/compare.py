@@ -10,8 +10,8 @@ and ERLAP-progress (ties of fitness broken by novelty or by progress, nothing ke
 episode bounds its critic targets from below), ERLAP-progress+kept+bound (both sparse defaults and that
 bound), MAPLE-like (evolution off), MAPLE+PER (evolution off, half successful / half failed batches),
 MAPLE+bound (evolution off, the success lower bound), SAC and TD3 (flat, the atomic library), TRAPs
-(evolution off, the task's LTL formula progressed in the observation and the reward). ERLAP's learner gets half of the steps and the evolver the other half (its
-``steps_per_rl_step`` is 1), as in the paper.
+(evolution off, the task's LTL formula progressed in the observation and the reward). ERLAP's learner
+gets half of the steps and the evolver the other half (its ``steps_per_rl_step`` is 1), as in the paper.
 Every run is a ``scripts/train`` run directory; the comparison reads their evaluation.json and the
 audits of their bags, and writes comparison.md (a table like the paper's Tables 1-2), curves.png
 (return over total env steps, like Figs. 4/6) and proportion.png (Eq. 8 over steps, like Fig. 7).

@@ -16,6 +16,7 @@ import efficiency
 import goal
 import numpy as np
 from compare import COLORS, VARIANTS
+from erlap_core.cpu import CpuInfo
 from erlap_core.experience import MAX_EXECUTION_LENGTH
 from erlap_evolver.config import SPARSE_DEFAULTS
 from erlap_evolver.operators import KINDS as MUTATION_KINDS
@@ -105,9 +106,7 @@ def first_success_row(variant: str, spec: dict, records: list[dict]) -> str:
 
 def cpu_name(cpu: dict | None) -> str:
     """A record's CPU as the cells' table names it: the model name, and its generation where recorded."""
-    if not cpu:
-        return '?'
-    return f"{cpu['model']} {cpu['generation']}" if cpu.get('generation') else cpu['model']
+    return CpuInfo.from_record(cpu).name() if cpu else '?'
 
 
 def cell_line(r: dict) -> str:

@@ -48,6 +48,11 @@ class CpuInfo:
         fields = {'model': self.model, 'flags': self.vector_flags()}
         return {**fields, 'generation': self.generation} if self.generation else fields
 
+    @classmethod
+    def from_record(cls, record: dict) -> CpuInfo:
+        """The CPU a run record names (record()'s inverse, its flags those of VECTOR_FLAGS it had)."""
+        return cls(record['model'], frozenset(record.get('flags', ())), record.get('generation', ''))
+
 
 def machine_line(environ=os.environ) -> str:
     """The line every benchmark prints first: the CPU, and any instruction-set cap in force."""

@@ -12,6 +12,7 @@ def test_cpu_info_reads_model_and_flags(tmp_path):
     assert cpu.describe() == 'AMD EPYC 9R14 (avx2 fma)' and not native_bfloat16(cpu)[0]
     assert cpu_info(tmp_path / 'absent').flags == frozenset()
     assert cpu.record() == {'model': 'AMD EPYC 9R14', 'flags': ['avx2', 'fma']}
+    assert CpuInfo.from_record(cpu.record()).describe() == cpu.describe()
 
 
 def test_cpu_info_tells_apart_two_generations_of_one_model_name(tmp_path):
@@ -24,6 +25,8 @@ def test_cpu_info_tells_apart_two_generations_of_one_model_name(tmp_path):
     assert records[0]['generation'] == 'family 25 model 17' and records[1]['generation'] == 'family 25 model 2'
     assert records[0] != records[1] and records[0]['flags'] == records[1]['flags']
     assert cpu_info(tmp_path / 'cpuinfo2').describe() == 'AMD EPYC, family 25 model 2 (avx2 fma avx512f avx512_bf16)'
+    assert CpuInfo.from_record(records[1]) == CpuInfo('AMD EPYC', frozenset({'avx2', 'fma', 'avx512f', 'avx512_bf16'}),
+                                                  'family 25 model 2')
 
 
 def test_bfloat16_is_native_with_either_flag_unless_onednn_is_capped_below_it():

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 import yaml
 from erlap_core.sim_client import SIM_PARAMETERS
-from erlap_evolver.config import SPARSE_DEFAULTS, EvolverConfig
+from erlap_evolver.config import DENSE_TASK_DEFAULTS, SPARSE_DEFAULTS, EvolverConfig
 from erlap_evolver.operators import OperatorConfig
 from erlap_learner.learner import LearnerConfig
 from erlap_learner.sac import SACConfig
@@ -14,6 +14,8 @@ from erlap_learner.td3 import TD3Config
 from erlap_sim.sim_node import SIM_NODE_PARAMETERS
 
 SRC = Path(__file__).resolve().parents[1] / 'ros2_ws' / 'src'
+# the evolver's fields that default by reward mode or by task: evolver.yaml must not state them
+BY_MODE_OR_TASK = {*SPARSE_DEFAULTS, *(key for values in DENSE_TASK_DEFAULTS.values() for key in values)}
 
 
 def parameters(package: str, name: str) -> dict:
@@ -33,9 +35,9 @@ def test_yaml_defaults_equal_the_dataclass_defaults(package, name, mirrored):
     values = parameters(package, name)
     for cls in mirrored:
         for key, default in defaults(cls).items():
-            if cls is EvolverConfig and key in SPARSE_DEFAULTS:
-                # a value in the file would win over the reward mode's default, in either mode
-                assert key not in values, f'{name} states {key}, which defaults by reward mode'
+            if cls is EvolverConfig and key in BY_MODE_OR_TASK:
+                # a value in the file would win over the reward mode's or the task's default
+                assert key not in values, f'{name} states {key}, which defaults by reward mode and task'
                 continue
             assert key in values, f'{name} does not state {cls.__name__}.{key}'
             assert values[key] == pytest.approx(default) if isinstance(default, float) else values[key] == default, \

@@ -71,14 +71,16 @@ def test_an_unknown_placement_is_refused_with_a_clear_message(launch, tmp_path):
     assert 'Traceback' not in evolver.log()
 
 
-def test_the_evolver_defaults_its_rank_and_kept_successes_by_reward_mode(launch, tmp_path):
-    """Through evolver.yaml, as `ros2 run` gets it: a sparse reward's defaults, and a -p over them."""
+def test_the_evolver_defaults_its_rank_and_kept_successes_by_reward_mode_and_task(launch, tmp_path):
+    """Through evolver.yaml, as `ros2 run` gets it: a sparse reward's defaults, a task's, and a -p over them."""
     from erlap_nodes import wait_for
     cases = {(): 'dense reward: P_s ranked by fitness, successes of re-instantiated primitives not kept',
              ('-p', 'reward_mode:=sparse'):
                  'sparse reward: P_s ranked by progress, successes of re-instantiated primitives kept',
              ('-p', 'reward_mode:=sparse', '-p', 'rank:=novelty', '-p', 'keep_instantiated_successes:=false'):
-                 'sparse reward: P_s ranked by novelty, successes of re-instantiated primitives not kept'}
+                 'sparse reward: P_s ranked by novelty, successes of re-instantiated primitives not kept',
+             ('-p', 'task:=nut_assembly'):         # a task's own default (DENSE_TASK_DEFAULTS)
+                 'dense reward: P_s ranked by success_first, successes of re-instantiated primitives not kept'}
     for k, (extra, line) in enumerate(cases.items()):
         evolver = start_evolver(launch, tmp_path / f'populations{k}.json', *extra)
         # it says its ranking as it starts, then waits for a sim (none here), where a SIGINT stops it cleanly

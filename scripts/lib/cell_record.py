@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
+import evolver_settings
 import numpy as np
 from compare import VARIANTS
 from erlap_core.files import write_json
@@ -73,6 +74,8 @@ def build_record(run: Path, table: str, spec: dict, task: str, variant: str, see
             started[k] != config.get(k) for k in started) else {}),
         'update_precision': summary.get('update_precision'),
         'train_options': VARIANTS[variant][0],
+        # gene frame, rank and kept successes as the evolver resolved them (absent: evolution off)
+        **({'evolver': evolver} if (evolver := evolver_settings.of_run(run)) else {}),
         'learner_params': spec.get('learner_params', {}).get(task, []),
         'success_reward': read_json(run / 'learner.json').get('sac', {}).get('success_reward'),
         # total env steps when the first successful episode ended, and its source (audits before it: absent)

@@ -13,9 +13,10 @@ for a learner with none here). Cells that resume go first, then ERLAP's, then th
 cell with a record is done; one stopped part way resumes from its checkpoint; the command can be stopped
 at any moment (Ctrl-C or SIGTERM) and run again. A cell that another process runs now (a second
 scripts/reproduce, or scripts/train in its run directory, which holds it) is left to it. A record or a
-run made with other learner params than grid.yaml now lays over its task, or with another cap L than the
-task's, is superseded: it moves to a superseded/ folder beside it (the rendered table lists it apart) and
-the cell runs again. So is a record of another budget; a finished run of a smaller budget then continues
+run made with other learner params than grid.yaml now lays over its task, with another cap L than the
+task's, or with other evolver settings than its variant resolves to today (a task's own default rank, say),
+is superseded: it moves to a superseded/ folder beside it (the rendered table lists it apart) and the cell
+runs again. So is a record of another budget; a finished run of a smaller budget then continues
 from its checkpoint.
 """
 
@@ -30,6 +31,7 @@ import sys
 import time
 from pathlib import Path
 
+import evolver_settings
 from cell_record import build_record, write_record
 from compare import VARIANTS, finished, prepare
 from erlap_core.cpu import cpu_info
@@ -88,16 +90,25 @@ def run_path(table: str, task: str, variant: str, seed: int) -> Path:
     return ROOT / 'runs' / table / task / cell_name(variant, seed)
 
 
-def current(made_with: dict, spec: dict, task: str) -> bool:
-    """A record or a run config that exists and was made with the learner params grid.yaml lays over its task,
-    and with the task's cap L."""
+def current(made_with: dict, spec: dict, task: str, variant: str) -> bool:
+    """A record or a run's config that exists and was made with the learner params grid.yaml lays over its
+    task, with the task's cap L, and with the evolver settings the variant's cell resolves to today."""
     return (bool(made_with) and learner_params_of(made_with) == settings(spec, task)
-            and cap_of(made_with) == TASKS[task].max_execution_length)
+            and cap_of(made_with) == TASKS[task].max_execution_length
+            and evolver_settings.of_made(made_with, spec['reward_mode'], variant)
+            == evolver_settings.of_cell(spec['reward_mode'], task, variant))
+
+
+def run_made_with(run: Path) -> dict:
+    """A run's config.json, with what its evolver resolved (evolver.json) where it has one."""
+    config, evolver = read_json(run / 'config.json'), evolver_settings.of_run(run)
+    return config | {'evolver': evolver} if config and evolver else config
 
 
 def done(record: dict, spec: dict, task: str) -> bool:
     """A record of grid.yaml's settings and budget for its task: its cell needs no run."""
-    return current(record, spec, task) and record.get('budget_env_steps') == spec['tasks'][task][1]
+    return current(record, spec, task, record.get('variant', '')) and \
+        record.get('budget_env_steps') == spec['tasks'][task][1]
 
 
 def learner_rl_steps(spec: dict, task: str, variant: str) -> int:
@@ -107,11 +118,11 @@ def learner_rl_steps(spec: dict, task: str, variant: str) -> int:
 
 def supersede_stale(table: str, spec: dict, cell: tuple[str, str, int], dry_run: bool) -> None:
     """Set aside the cell's record and run if they were made with other settings than grid.yaml's now."""
-    task, name = cell[0], cell_label(table, *cell)
+    (task, variant, _), name = cell, cell_label(table, *cell)
     record, run = record_path(table, *cell), run_path(table, *cell)
-    for path, made_with, what in ((record, record, 'record'), (run, run / 'config.json', 'run')):
-        if made_with.is_file() and not current(read_json(made_with), spec, task):
-            print(f'  {name}: {what} made with other learner params or cap L, '
+    for path, made_with, what in ((record, read_json(record), 'record'), (run, run_made_with(run), 'run')):
+        if made_with and not current(made_with, spec, task, variant):
+            print(f'  {name}: {what} made with other learner params, cap L or evolver settings, '
                   f'{"to be " if dry_run else ""}set aside in superseded/', flush=True)
             if not dry_run:
                 supersede(path)
@@ -290,8 +301,8 @@ def table_todo(table: str, spec: dict, args, cpu: str) -> list[Cell]:
     todo = [(table, *c) for c in chosen if not done(read_json(record_path(table, *c)), spec, c[0])]
     for cell in list(todo):
         run, (task, variant) = run_path(*cell), cell[1:3]
-        config = read_json(run / 'config.json')
-        if finished(run) and current(config, spec, task) and config.get('rl_steps') == learner_rl_steps(
+        config = run_made_with(run)
+        if finished(run) and current(config, spec, task, variant) and config.get('rl_steps') == learner_rl_steps(
                 spec, task, variant):
             write_record(record_path(*cell), build_record(run, table, spec, *cell[1:]))
             todo.remove(cell)

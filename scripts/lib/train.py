@@ -181,13 +181,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--evolver-params', action='append', default=[], metavar='YAML',
                         help='a params file laid over the evolver defaults (repeatable)')
     # these three default to the evolver's params (evolver.yaml, then any --evolver-params file; rank and kept
-    # successes by reward mode, erlap_evolver.config.SPARSE_DEFAULTS)
+    # successes by reward mode and task, erlap_evolver.config.SPARSE_DEFAULTS and DENSE_TASK_DEFAULTS)
     parser.add_argument('--gene-frame', choices=GENE_FRAMES,
                         help="the evolver's genes: object (relative to the scene elements) or world (the paper's)")
     parser.add_argument('--rank', choices=RANKS,
-                        help="what P_s keeps: the fittest (the paper's; dense default), success rate first, or the "
-                             "fittest with ties broken by novelty or by progress along the task's LTL formula "
-                             '(sparse default)')
+                        help="what P_s keeps: the fittest (the paper's; dense default), success rate first "
+                             "(nut_assembly's dense default), or the fittest with ties broken by novelty or by "
+                             "progress along the task's LTL formula (sparse default)")
     parser.add_argument('--keep-instantiated-successes', action=argparse.BooleanOptionalAction,
                         help='an evolver execution whose re-instantiated primitives reached the goal joins P_s as '
                              'the sequence it ran (default: with a sparse reward, not with a dense one)')

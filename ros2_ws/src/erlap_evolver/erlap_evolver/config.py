@@ -1,5 +1,5 @@
 """The evolver's rules as one dataclass, every field a ROS parameter of the evolver node, and their defaults
-by reward mode."""
+by reward mode and task."""
 
 from __future__ import annotations
 
@@ -15,6 +15,10 @@ RANKS = ('fitness', 'success_first', 'novelty', 'progress')   # what "better" is
 # so P_s breaks the ties by progress along the task's formula, and a success of re-instantiated primitives
 # joins P_s as it ran, so that it recurs. Table 2's runs chose them (docs/evolver.md).
 SPARSE_DEFAULTS = {'rank': 'progress', 'keep_instantiated_successes': True}
+# A dense task's own, laid over the dataclass's. nut_assembly: by fitness P_s turned away sequences that fit
+# the nut on a third of fresh placements, for holders that seldom do and score more; ranked by success first,
+# ERLAP reached 96 / 100 / 100 % on the seeds where the fitness rank had 81 / 99 / 0 % (BENCHMARKS.md).
+DENSE_TASK_DEFAULTS = {'nut_assembly': {'rank': 'success_first'}}
 
 
 @dataclass
@@ -35,7 +39,8 @@ class EvolverConfig:
     anchor_rule: str = 'nearest_xy'  # how an object-frame gene picks its anchor (see frames.ANCHOR_RULES)
     rank: str = 'fitness'           # fitness: the paper's; success_first: success rate, then fitness;
     #                                 novelty: fitness, then novelty; progress: fitness, then progress
-    #                                 (the default of a sparse reward, SPARSE_DEFAULTS)
+    #                                 (the default of a sparse reward, SPARSE_DEFAULTS; some dense
+    #                                 tasks have their own, DENSE_TASK_DEFAULTS)
     novelty_k: int = 10             # nearest earlier outcomes a novelty is the mean distance to
     novelty_archive: int = 2000     # earlier outcomes kept for it
     keep_instantiated_successes: bool = False   # a re-instantiated execution that reached the goal joins P_s
@@ -54,12 +59,13 @@ class EvolverConfig:
             raise ValueError(f'anchor_rule must be one of {list(ANCHOR_RULES)}, not {self.anchor_rule!r}')
 
     @classmethod
-    def defaults(cls, reward_mode: str) -> dict:
-        """Every field's default under ``reward_mode`` (but the operators'): the dataclass's, with
-        SPARSE_DEFAULTS laid over them for a sparse reward (TRAPs' guidance added or not)."""
+    def defaults(cls, reward_mode: str, task: str = '') -> dict:
+        """Every field's default under ``reward_mode`` on ``task`` (but the operators'): the dataclass's, with
+        SPARSE_DEFAULTS laid over them for a sparse reward (TRAPs' guidance added or not), or the task's
+        DENSE_TASK_DEFAULTS for a dense one."""
         values = {f.name: f.default for f in fields(cls) if f.name != 'operators'}
-        if reward_mode.removesuffix(LTL_GUIDANCE) == 'sparse':
-            values.update(SPARSE_DEFAULTS)
+        mode = reward_mode.removesuffix(LTL_GUIDANCE)
+        values.update(SPARSE_DEFAULTS if mode == 'sparse' else DENSE_TASK_DEFAULTS.get(task, {}))
         return values
 
     @classmethod

@@ -61,8 +61,9 @@ class EvolverNode(Node):
         # where an individual runs: 'fresh' = a new placement every execution (the environment's initial-
         # state distribution, so the fitness averages over scenes); 'own' = the placement it came from
         self.declare_parameter('placement', 'fresh')
-        # rank and keep_instantiated_successes default by reward mode; a params file or -p still sets them
-        for name, default in EvolverConfig.defaults(self.sim.reward_mode).items():
+        # rank and keep_instantiated_successes default by reward mode and task; a params file or -p still
+        # sets them
+        for name, default in EvolverConfig.defaults(self.sim.reward_mode, self.sim.task).items():
             self.declare_parameter(name, default)
         for f in fields(OperatorConfig):
             self.declare_parameter(f.name, f.default)

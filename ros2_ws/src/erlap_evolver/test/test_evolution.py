@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from erlap_evolver.config import EvolverConfig
+from erlap_evolver.config import DENSE_TASK_DEFAULTS, EvolverConfig
 from erlap_evolver.operators import Gene, Library, OperatorConfig, crossover, mutate, segment_length
 from erlap_evolver.population import Individual, Populations
 from hypothesis import given, settings
@@ -293,6 +293,16 @@ def test_a_sparse_reward_changes_only_the_rank_and_the_kept_successes():
         assert (sparse['rank'], sparse['keep_instantiated_successes']) == ('progress', True)
         EvolverConfig.from_dict(sparse)                  # a valid config
     assert EvolverConfig.defaults('dense+ltl') == dense
+
+
+def test_a_dense_task_s_own_defaults_lie_over_the_dataclass_s():
+    dense, nut = EvolverConfig.defaults('dense'), EvolverConfig.defaults('dense', 'nut_assembly')
+    assert {k for k in dense if nut[k] != dense[k]} == {'rank'} and nut['rank'] == 'success_first'
+    assert EvolverConfig.defaults('dense', 'cleanup') == dense
+    assert EvolverConfig.defaults('sparse', 'nut_assembly') == EvolverConfig.defaults('sparse')   # the mode's
+    for task, values in DENSE_TASK_DEFAULTS.items():
+        EvolverConfig.from_dict(EvolverConfig.defaults('dense', task))                          # a valid config
+        assert set(values) <= set(dense)
 
 
 def test_each_operator_is_credited_with_its_offspring_that_reached_the_goal():

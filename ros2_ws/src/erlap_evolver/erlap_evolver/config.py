@@ -16,8 +16,8 @@ RANKS = ('fitness', 'success_first', 'novelty', 'progress')   # what "better" is
 # joins P_s as it ran, so that it recurs. Table 2's runs chose them (docs/evolver.md).
 SPARSE_DEFAULTS = {'rank': 'progress', 'keep_instantiated_successes': True}
 # A dense task's own, laid over the dataclass's. nut_assembly: by fitness P_s turned away sequences that fit
-# the nut on a third of fresh placements, for holders that seldom do and score more; ranked by success first,
-# ERLAP reached 96 / 100 / 100 % on the seeds where the fitness rank had 81 / 99 / 0 % (BENCHMARKS.md).
+# the nut on a third of fresh placements, for holders that seldom do and score more. Ranked by success first,
+# ERLAP had 96 / 100 / 100 % on seeds 0-2 (a second run of seed 0: 83 %), by fitness 81 / 99 / 0 % (BENCHMARKS.md).
 DENSE_TASK_DEFAULTS = {'nut_assembly': {'rank': 'success_first'}}
 
 

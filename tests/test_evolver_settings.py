@@ -50,7 +50,7 @@ def test_records_from_before_a_task_s_default_rank_are_superseded_and_run_again(
         cell_record.write_record(grid.record_path('table1', 'nut_assembly', variant, 0), record)
     cell_record.write_record(grid.record_path('table1', 'peg_insert', 'ERLAP', 0),
                              cell_record.build_record(tmp_path / 'other', 'table1', spec, 'peg_insert', 'ERLAP', 0))
-    # a run stopped part way, its evolver by fitness: a resume would continue it so, so it starts anew
+    # a run stopped part way with its evolver by fitness: a resume would keep that rank, so it starts anew
     run = tmp_path / 'runs' / 'table1' / 'nut_assembly' / 'ERLAP-seed1'
     fake_run(run)
     (run / 'evaluation.json').unlink()

@@ -9,20 +9,15 @@ from pathlib import Path
 
 from compare import VARIANTS
 from erlap_evolver.config import EvolverConfig
-from erlap_evolver.frames import GENE_FRAMES
 from resume import EVOLVER_RESOLVED
+from train import build_parser
 
 from results import read_json
 
 
 def parse_options(options: list[str]) -> argparse.Namespace:
-    """The evolver's options among scripts/train ``options``; None where one is not given."""
-    parser = argparse.ArgumentParser(add_help=False)
-    parser.add_argument('--gene-frame', choices=GENE_FRAMES)
-    parser.add_argument('--rank')
-    parser.add_argument('--keep-instantiated-successes', action=argparse.BooleanOptionalAction)
-    parser.add_argument('--no-evolver', action='store_true')
-    return parser.parse_known_args(options)[0]
+    """scripts/train ``options`` as its own parser reads them; None where an evolver option is not given."""
+    return build_parser().parse_known_args(options)[0]
 
 
 def resolve(given: dict, reward_mode: str, task: str) -> dict:

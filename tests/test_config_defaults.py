@@ -9,6 +9,7 @@ from erlap_core.sim_client import SIM_PARAMETERS
 from erlap_evolver.config import DENSE_TASK_DEFAULTS, SPARSE_DEFAULTS, EvolverConfig
 from erlap_evolver.operators import OperatorConfig
 from erlap_learner.learner import LearnerConfig
+from erlap_learner.sac import DENSE_TASK_DEFAULTS as SAC_TASK_DEFAULTS
 from erlap_learner.sac import SACConfig
 from erlap_learner.td3 import TD3Config
 from erlap_sim.sim_node import SIM_NODE_PARAMETERS
@@ -16,6 +17,7 @@ from erlap_sim.sim_node import SIM_NODE_PARAMETERS
 SRC = Path(__file__).resolve().parents[1] / 'ros2_ws' / 'src'
 # the evolver's fields that default by reward mode or by task: evolver.yaml must not state them
 BY_MODE_OR_TASK = {*SPARSE_DEFAULTS, *(key for values in DENSE_TASK_DEFAULTS.values() for key in values)}
+SAC_BY_TASK = {key for values in SAC_TASK_DEFAULTS.values() for key in values}     # and the learner's
 
 
 def parameters(package: str, name: str) -> dict:
@@ -44,9 +46,11 @@ def test_yaml_defaults_equal_the_dataclass_defaults(package, name, mirrored):
                 f'{name}: {key} is {values[key]!r}, {cls.__name__} says {default!r}'
 
 
-@pytest.mark.parametrize('section, cls', [('sac', SACConfig), ('td3', TD3Config)])
-def test_the_agent_sections_equal_their_configs(section, cls):
-    assert parameters('erlap_learner', 'learner.yaml')[section] == defaults(cls)
+@pytest.mark.parametrize('section, cls, by_task', [('sac', SACConfig, SAC_BY_TASK), ('td3', TD3Config, set())])
+def test_the_agent_sections_equal_their_configs(section, cls, by_task):
+    # a value in the file would win over the task's default
+    expected = {key: value for key, value in defaults(cls).items() if key not in by_task}
+    assert parameters('erlap_learner', 'learner.yaml')[section] == expected
 
 
 @pytest.mark.parametrize('package, name, session', [('erlap_learner', 'learner.yaml', 'learner'),

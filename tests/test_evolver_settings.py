@@ -59,7 +59,7 @@ def test_records_from_before_a_task_s_default_rank_are_superseded_and_run_again(
     assert grid.main(['table1', '--tasks', 'nut_assembly,peg_insert', '--variants', 'ERLAP,ERLAP-success,MAPLE',
                       '--seeds', '0,1']) == 0
     out = capsys.readouterr().out
-    assert 'nut_assembly ERLAP seed 0: record made with other learner params, cap L or evolver settings' in out
+    assert 'nut_assembly ERLAP seed 0: record made with other learner params, cap L, evolver or learner settings' in out
     assert 'nut_assembly ERLAP seed 1: run made with' in out
     superseded = tmp_path / 'results' / 'table1' / 'nut_assembly' / 'superseded'
     assert [p.name for p in superseded.glob('*.json')] == ['ERLAP-seed0.json']

@@ -159,7 +159,7 @@ def test_a_cell_made_with_other_learner_params_is_superseded_and_runs_again(tmp_
     assert grid.main(['table1', '--tasks', 'stack', '--variants', 'ERLAP', '--dry-run']) == 0
     out = capsys.readouterr().out
     assert '1 of 3 cells done; 2 to run' in out
-    assert 'record made with other learner params, cap L or evolver settings, to be set aside' in out
+    assert 'record made with other learner params, cap L, evolver or learner settings, to be set aside' in out
     assert grid.record_path('table1', 'stack', 'ERLAP', 0).is_file()     # a dry run moves nothing
     monkeypatch.setattr(grid, 'run_grid', lambda *a, **k: None)
     assert grid.main(['table1', '--tasks', 'stack', '--variants', 'ERLAP']) == 0

@@ -157,6 +157,17 @@ def test_the_learner_takes_its_value_of_a_success_from_the_task_spec(launch, tmp
         assert f'absorbing success {expected:g}' in learner.log()
 
 
+def test_the_learner_takes_a_dense_task_s_own_sac_defaults(launch, tmp_path):
+    """Dense cleanup turns the success lower bound on (erlap_learner.sac.DENSE_TASK_DEFAULTS); a parameter wins."""
+    start_sim(launch, '-p', 'task:=cleanup', cap=210)
+    for name, extra, expected in (('task', (), True), ('set', ('-p', 'sac.success_lower_bound:=false'), False)):
+        run = tmp_path / name
+        learner = start_learner(launch, run, '-p', 'task:=cleanup', '-p', 'total_rl_steps:=1', *extra)
+        assert wait_exit(learner, 120) == 0, learner.log()[-3000:]
+        assert json.loads((run / 'learner.json').read_text())['sac']['success_lower_bound'] is expected
+        assert ('success lower bound' in learner.log()) is expected, learner.log()[-3000:]
+
+
 def test_an_unknown_sim_interface_is_refused_with_a_clear_message(launch, tmp_path):
     learner = start_learner(launch, tmp_path / 'run', '-p', 'sim_interface:=carrier_pigeon')
     assert wait_exit(learner, 60) == 2

@@ -29,9 +29,9 @@ def resumed(run, *options: str):
     return args
 
 
-def evolver_params(args, run) -> dict:
+def node_params(args, run, package: str = 'erlap_evolver') -> dict:
     from train import run_graph
-    return next(n.params for n in run_graph(args, run) if n.package == 'erlap_evolver')
+    return next(n.params for n in run_graph(args, run) if n.package == package)
 
 
 def test_a_bare_resume_continues_the_run_as_it_started(tmp_path):
@@ -53,8 +53,20 @@ def test_the_evolver_s_resolved_rank_is_pinned_so_a_changed_default_does_not_cha
     (run / 'evolver.json').write_text(json.dumps({'reward_mode': 'sparse', 'parameters': {
         'rank': 'fitness', 'keep_instantiated_successes': False, 'gene_frame': 'object', 'success_size': 200}}))
     args = resumed(run)
-    assert evolver_params(args, run).items() >= {'rank': 'fitness', 'keep_instantiated_successes': False,
+    assert node_params(args, run).items() >= {'rank': 'fitness', 'keep_instantiated_successes': False,
                                                  'gene_frame': 'object'}.items()
+
+
+def test_the_learner_s_resolved_success_lower_bound_is_pinned(tmp_path):
+    run, first = started(tmp_path, '--task', 'cleanup')
+    assert first.success_lower_bound is None                   # left to the learner node: the task's default
+    assert 'sac.success_lower_bound' not in node_params(first, run, 'erlap_learner')
+    # what the learner node wrote as it started, under a task default that has since changed
+    (run / 'learner.json').write_text(json.dumps({'sac': {'success_lower_bound': False, 'gamma': 0.9}}))
+    assert node_params(resumed(run), run, 'erlap_learner')['sac.success_lower_bound'] is False
+    # a run from before the option could be negated recorded False when it was not given, and stays off
+    run, _ = started(tmp_path, '--task', 'cleanup', '--no-success-lower-bound', name='old')
+    assert node_params(resumed(run), run, 'erlap_learner')['sac.success_lower_bound'] is False
 
 
 def test_a_run_without_evolver_json_says_its_evolver_takes_today_s_defaults(tmp_path, capsys):
@@ -62,7 +74,7 @@ def test_a_run_without_evolver_json_says_its_evolver_takes_today_s_defaults(tmp_
     args = resumed(run)
     out = capsys.readouterr().out
     assert 'gene frame, keep instantiated successes' in out and 'started before evolver.json' in out
-    assert args.rank == 'novelty' and evolver_params(args, run)['rank'] == 'novelty'
+    assert args.rank == 'novelty' and node_params(args, run)['rank'] == 'novelty'
     resumed(started(tmp_path, '--task', 'reach', '--no-evolver', name='maple')[0])
     assert 'evolver' not in capsys.readouterr().out           # evolution off: nothing to say
 

@@ -7,6 +7,7 @@ import csv
 from pathlib import Path
 
 import evolver_settings
+import learner_settings
 import numpy as np
 from compare import VARIANTS
 from erlap_core.files import write_json
@@ -76,6 +77,7 @@ def build_record(run: Path, table: str, spec: dict, task: str, variant: str, see
         'train_options': VARIANTS[variant][0],
         # gene frame, rank and kept successes as the evolver resolved them (absent: evolution off)
         **({'evolver': evolver} if (evolver := evolver_settings.of_run(run)) else {}),
+        'learner': learner_settings.of_run(run),       # the success lower bound as the learner resolved it
         'learner_params': spec.get('learner_params', {}).get(task, []),
         'success_reward': read_json(run / 'learner.json').get('sac', {}).get('success_reward'),
         # total env steps when the first successful episode ended, and its source (audits before it: absent)

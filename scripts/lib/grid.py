@@ -14,10 +14,10 @@ cell with a record is done; one stopped part way resumes from its checkpoint; th
 at any moment (Ctrl-C or SIGTERM) and run again. A cell that another process runs now (a second
 scripts/reproduce, or scripts/train in its run directory, which holds it) is left to it. A record or a
 run made with other learner params than grid.yaml now lays over its task, with another cap L than the
-task's, or with other evolver settings than its variant resolves to today (a task's own default rank, say),
-is superseded: it moves to a superseded/ folder beside it (the rendered table lists it apart) and the cell
-runs again. So is a record of another budget; a finished run of a smaller budget then continues
-from its checkpoint.
+task's, or with other evolver or learner settings than its variant resolves to today (a task's own default
+rank or success lower bound, say), is superseded: it moves to a superseded/ folder beside it (the
+rendered table lists it apart) and the cell runs again. So is a record of another budget; a finished run
+of a smaller budget then continues from its checkpoint.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ import time
 from pathlib import Path
 
 import evolver_settings
+import learner_settings
 from cell_record import build_record, write_record
 from compare import VARIANTS, finished, prepare
 from erlap_core.cpu import cpu_info
@@ -92,17 +93,22 @@ def run_path(table: str, task: str, variant: str, seed: int) -> Path:
 
 def current(made_with: dict, spec: dict, task: str, variant: str) -> bool:
     """A record or a run's config that exists and was made with the learner params grid.yaml lays over its
-    task, with the task's cap L, and with the evolver settings the variant's cell resolves to today."""
+    task, with the task's cap L, and with the evolver and learner settings the variant's cell resolves to
+    today."""
+    mode = spec['reward_mode']
     return (bool(made_with) and learner_params_of(made_with) == settings(spec, task)
             and cap_of(made_with) == TASKS[task].max_execution_length
-            and evolver_settings.of_made(made_with, spec['reward_mode'], variant)
-            == evolver_settings.of_cell(spec['reward_mode'], task, variant))
+            and evolver_settings.of_made(made_with, mode, variant) == evolver_settings.of_cell(mode, task, variant)
+            and learner_settings.of_made(made_with, variant) == learner_settings.of_cell(mode, task, variant))
 
 
 def run_made_with(run: Path) -> dict:
-    """A run's config.json, with what its evolver resolved (evolver.json) where it has one."""
+    """A run's config.json, with what its evolver resolved (evolver.json) where it has one, and what its
+    learner resolves (learner_settings.of_run)."""
     config, evolver = read_json(run / 'config.json'), evolver_settings.of_run(run)
-    return config | {'evolver': evolver} if config and evolver else config
+    if not config:
+        return config
+    return config | {'learner': learner_settings.of_run(run)} | ({'evolver': evolver} if evolver else {})
 
 
 def done(record: dict, spec: dict, task: str) -> bool:
@@ -122,7 +128,7 @@ def supersede_stale(table: str, spec: dict, cell: tuple[str, str, int], dry_run:
     record, run = record_path(table, *cell), run_path(table, *cell)
     for path, made_with, what in ((record, read_json(record), 'record'), (run, run_made_with(run), 'run')):
         if made_with and not current(made_with, spec, task, variant):
-            print(f'  {name}: {what} made with other learner params, cap L or evolver settings, '
+            print(f'  {name}: {what} made with other learner params, cap L, evolver or learner settings, '
                   f'{"to be " if dry_run else ""}set aside in superseded/', flush=True)
             if not dry_run:
                 supersede(path)

@@ -19,7 +19,9 @@ RUN_OPTIONS = ('task', 'reward_mode', 'ltl', 'learner_params', 'evolver_params',
                'algorithm', 'hold_temperatures', 'explore_until_success', 'success_lower_bound', 'sims')
 # left to the evolver node's parameters when not given (None); evolver.json says what it made of them
 EVOLVER_RESOLVED = ('gene_frame', 'rank', 'keep_instantiated_successes')
-NEGATABLE = ('keep_instantiated_successes',)        # its --no- form is an option too
+# and to the learner's SAC parameters (sac.<name>), as learner.json's 'sac' records them
+LEARNER_RESOLVED = ('success_lower_bound',)
+NEGATABLE = ('keep_instantiated_successes', 'success_lower_bound')        # their --no- forms are options too
 
 
 class ResumeRefused(ValueError):
@@ -55,7 +57,8 @@ def same(dest: str, given, started) -> bool:
     return given == started
 
 
-def continue_as_started(args: argparse.Namespace, given: set[str], config: dict, evolver: dict) -> list[str]:
+def continue_as_started(args: argparse.Namespace, given: set[str], config: dict, evolver: dict,
+                        learner: dict | None = None) -> list[str]:
     """Lay the run's options over ``args`` (in place). Raises ResumeRefused naming every option given with
     another value than the run's; returns what the resume should tell the user."""
     started = {dest: config[dest] for dest in RUN_OPTIONS if dest in config}
@@ -71,14 +74,22 @@ def continue_as_started(args: argparse.Namespace, given: set[str], config: dict,
     if 'rl_steps' not in given and config.get('rl_steps'):
         args.rl_steps = config['rl_steps']
     notes = []
-    resolved = evolver.get('parameters', {})
-    for dest in EVOLVER_RESOLVED:
-        if getattr(args, dest) is None and dest in resolved:
-            setattr(args, dest, resolved[dest])        # pinned: today's default may be another
-        elif getattr(args, dest) is None and not args.no_evolver:
-            notes.append(dest.replace('_', ' '))
-    if notes:
-        notes = [f'the run does not record its evolver\'s {", ".join(notes)} (it started before evolver.json '
-                 "existed): they take the evolver's defaults of today's code"]
+    for node, resolved, names, off in (('evolver', evolver.get('parameters', {}), EVOLVER_RESOLVED, args.no_evolver),
+                                       ('learner', (learner or {}).get('sac', {}), LEARNER_RESOLVED, False)):
+        missing = [dest.replace('_', ' ') for dest in names if pin(args, dest, resolved) and not off]
+        if missing:
+            notes.append(f'the run does not record its {node}\'s {", ".join(missing)} (it started before '
+                         f"{node}.json existed): they take the {node}'s defaults of today's code")
     return notes
+
+
+def pin(args: argparse.Namespace, dest: str, resolved: dict) -> bool:
+    """Set an option not given (None) to what the node resolved it to when the run started (today's default
+    may be another); True where that is unknown too."""
+    if getattr(args, dest) is not None:
+        return False
+    if dest in resolved:
+        setattr(args, dest, resolved[dest])
+        return False
+    return True
 

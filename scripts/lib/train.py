@@ -203,9 +203,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help="SAC's temperatures stay at their initial value until D has a successful transition")
     parser.add_argument('--explore-until-success', action='store_true',
                         help='uniformly random RL primitives, as in the warm-up, until D has a successful transition')
-    parser.add_argument('--success-lower-bound', action='store_true',
+    parser.add_argument('--success-lower-bound', action=argparse.BooleanOptionalAction,
                         help="the critic's target on a successful episode's transitions is at least the discounted "
-                             'return that episode got (sac.success_lower_bound)')
+                             'return that episode got (sac.success_lower_bound; default: on for dense cleanup, '
+                             'off elsewhere)')
     parser.add_argument('--sims', type=int, choices=(1, 2), default=2,
                         help='sim nodes: 2 = one for the learner, one for the evolver (default)')
     parser.add_argument('--max-restarts', type=int, default=3, help='restarts per node before the run stops')
@@ -241,7 +242,8 @@ def resume_as_started(args: argparse.Namespace, argv=None) -> None:
     given = given_options(build_parser(), argv)
     if 'max_length' in given and config.get('task') in TASKS:   # compared as resolved, as config.json has it
         args.max_length = resolve_cap(config['task'], args.max_length)
-    for note in continue_as_started(args, given, config, read_json(run / 'evolver.json')):
+    for note in continue_as_started(args, given, config, read_json(run / 'evolver.json'),
+                                    read_json(run / 'learner.json')):
         print(f'resume: {note}', flush=True)
     resolve_defaults(args)
 
@@ -263,8 +265,9 @@ def run_graph(args, run: Path) -> list[graph.NodeSpec]:
         if node.package == 'erlap_learner':
             node.params.update({name: value for name, value in (
                 ('algorithm', args.algorithm), ('hold_temperatures_until_success', args.hold_temperatures),
-                ('warmup_until_success', args.explore_until_success),
-                ('sac.success_lower_bound', args.success_lower_bound)) if value})
+                ('warmup_until_success', args.explore_until_success)) if value})
+            if args.success_lower_bound is not None:      # else the task's default (erlap_learner.sac)
+                node.params['sac.success_lower_bound'] = args.success_lower_bound
         if node.package == 'erlap_evolver':
             node.params.update({name: value for name, value in (
                 ('gene_frame', args.gene_frame), ('rank', args.rank),

@@ -67,9 +67,11 @@ class LearnerNode(Node):
         self.declare_parameter('torch_threads', 1)             # the sim needs the other core
         for f in fields(LearnerConfig):
             self.declare_parameter(f.name, f.default)
-        for prefix, cls in (('sac.', SACConfig), ('td3.', TD3Config)):
-            for f in fields(cls):
-                self.declare_parameter(prefix + f.name, list(f.default) if isinstance(f.default, tuple) else f.default)
+        agent_defaults = {'sac.': SACConfig.defaults(self.sim.reward_mode, self.sim.task),   # a task's own
+                          'td3.': {f.name: f.default for f in fields(TD3Config)}}
+        for prefix, defaults in agent_defaults.items():
+            for name, default in defaults.items():
+                self.declare_parameter(prefix + name, list(default) if isinstance(default, tuple) else default)
 
         p = self.get_parameters_by_prefix('')
         value = {name: param.value for name, param in p.items()}

@@ -19,11 +19,15 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 import torch
 from erlap_core.cpu import CpuInfo, cpu_info, native_bfloat16
-from erlap_core.experience import ActionSpace
+from erlap_core.experience import LTL_GUIDANCE, ActionSpace
 
 from .policies import ObservationNormalizer, ParameterNetworks, TaskNetwork, TwinCritic
 
 PRECISIONS = ('auto', 'float32', 'bfloat16')
+# A dense task's own SAC defaults, laid over SACConfig's (SACConfig.defaults). cleanup: without the success
+# lower bound the learner took up the populations' rare successes late, and on seed 2 not within the budget
+# (ERLAP 97 / 100 / 67 % on seeds 0-2); with it, 92 / 98 / 96 % (BENCHMARKS.md).
+DENSE_TASK_DEFAULTS = {'cleanup': {'success_lower_bound': True}}
 
 
 def this_cpu() -> CpuInfo:
@@ -80,7 +84,7 @@ class SACConfig:
     # 2022, takes that max on every transition of a buffer seeded with demonstrations; here only the
     # learner's and the evolver's own episodes that reached the goal have a G_t). Under a sparse
     # reward one-step targets carry a rare success back one primitive per round of target updates; the
-    # bound carries it to every primitive of the sequence at once.
+    # bound carries it to every primitive of the sequence at once. On by default for dense cleanup.
     success_lower_bound: bool = False
     # Compute precision of the gradient update's matrix products: 'bfloat16' runs every layer of every
     # network on the CPU's AMX/AVX-512 bf16 units (torch.autocast, products accumulated in float32); weights,
@@ -96,6 +100,15 @@ class SACConfig:
     def __post_init__(self):
         if self.update_precision not in PRECISIONS:     # refused when the node starts, not at its first update
             raise ValueError(f'unknown update_precision {self.update_precision!r}; use {", ".join(PRECISIONS)}')
+
+    @classmethod
+    def defaults(cls, reward_mode: str, task: str = '') -> dict:
+        """Every field's default on ``task`` under ``reward_mode``: the dataclass's, with the task's
+        DENSE_TASK_DEFAULTS laid over them for a dense reward (TRAPs' guidance added or not)."""
+        values = {f.name: f.default for f in fields(cls)}
+        if reward_mode.removesuffix(LTL_GUIDANCE) == 'dense':
+            values.update(DENSE_TASK_DEFAULTS.get(task, {}))
+        return values
 
     def for_task(self, task_success_reward: float) -> 'SACConfig':
         """This config with success_reward resolved: the task's value unless one was set (>= 0)."""

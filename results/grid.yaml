@@ -30,7 +30,8 @@ table1:
     nut_assembly: {ERLAP-success: 3, ERLAP-bound: 1}   # ERLAP-success: the cells that made success_first ERLAP's
     #   rank on the task (by fitness P_s turned away the RL successes that carried). ERLAP-bound on seed 0, whose
     #   learner took up the successes slowly (ERLAP on it: 83 %, training success 62 % at the budget)
-    cleanup: {ERLAP-bound: 3}          # seed 2: P_s's first success at 14,136 env steps; RL's success 0 % at 42,310
+    cleanup: {ERLAP-bound: 3}          # the cells that made the bound cleanup's learner default (ERLAP without
+    #   it: 97 / 100 / 67 %; seed 2's P_s had a first success at 14,136 env steps, RL's success 0 % at 42,310)
     # cleanup, ERLAP-success seed 2 (ERLAP's 67 %): 30 %, its first success at 79,040 env steps; run no further
   paper:            # the paper's Table 1, % success, in the order of tasks above
     TD3: [75.0, 0.0, 0.0, 0.0, 0.0, 0.0]

@@ -64,6 +64,9 @@ def test_the_learner_s_resolved_success_lower_bound_is_pinned(tmp_path):
     # what the learner node wrote as it started, under a task default that has since changed
     (run / 'learner.json').write_text(json.dumps({'sac': {'success_lower_bound': False, 'gamma': 0.9}}))
     assert node_params(resumed(run), run, 'erlap_learner')['sac.success_lower_bound'] is False
+    # a learner.json from before the setting existed: the run had no bound
+    (run / 'learner.json').write_text(json.dumps({'sac': {'gamma': 0.9}}))
+    assert node_params(resumed(run), run, 'erlap_learner')['sac.success_lower_bound'] is False
     # a run from before the option could be negated recorded False when it was not given, and stays off
     run, _ = started(tmp_path, '--task', 'cleanup', '--no-success-lower-bound', name='old')
     assert node_params(resumed(run), run, 'erlap_learner')['sac.success_lower_bound'] is False

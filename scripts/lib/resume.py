@@ -74,8 +74,11 @@ def continue_as_started(args: argparse.Namespace, given: set[str], config: dict,
     if 'rl_steps' not in given and config.get('rl_steps'):
         args.rl_steps = config['rl_steps']
     notes = []
+    sac = (learner or {}).get('sac')
+    # a learner.json from before one of these settings existed: the learner ran without it (each is a switch)
+    sac = {**dict.fromkeys(LEARNER_RESOLVED, False), **sac} if sac else {}
     for node, resolved, names, off in (('evolver', evolver.get('parameters', {}), EVOLVER_RESOLVED, args.no_evolver),
-                                       ('learner', (learner or {}).get('sac', {}), LEARNER_RESOLVED, False)):
+                                       ('learner', sac, LEARNER_RESOLVED, False)):
         missing = [dest.replace('_', ' ') for dest in names if pin(args, dest, resolved) and not off]
         if missing:
             notes.append(f'the run does not record its {node}\'s {", ".join(missing)} (it started before '

@@ -9,7 +9,7 @@ from pathlib import Path
 from compare import VARIANTS
 from erlap_learner.sac import SACConfig
 from evolver_settings import parse_options
-from resume import LEARNER_RESOLVED
+from resume import LEARNER_BEFORE, LEARNER_RESOLVED
 
 from results import read_json
 
@@ -44,5 +44,4 @@ def of_run(run: Path) -> dict | None:
     if not resolved:
         defaults = SACConfig.defaults(config.get('reward_mode', ''), config.get('task', ''))
         resolved = {k: defaults[k] if config.get(k) is None else config[k] for k in LEARNER_RESOLVED}
-    before = SACConfig.defaults('')              # a learner.json from before a setting existed: it was off
-    return {k: resolved.get(k, before[k]) for k in LEARNER_RESOLVED}
+    return {k: resolved.get(k, LEARNER_BEFORE[k]) for k in LEARNER_RESOLVED}

@@ -21,6 +21,8 @@ RUN_OPTIONS = ('task', 'reward_mode', 'ltl', 'learner_params', 'evolver_params',
 EVOLVER_RESOLVED = ('gene_frame', 'rank', 'keep_instantiated_successes')
 # and to the learner's SAC parameters (sac.<name>), as learner.json's 'sac' records them
 LEARNER_RESOLVED = ('success_lower_bound',)
+# what a learner.json from before one of them existed means: the learner ran without it (each is a switch)
+LEARNER_BEFORE = dict.fromkeys(LEARNER_RESOLVED, False)
 NEGATABLE = ('keep_instantiated_successes', 'success_lower_bound')        # their --no- forms are options too
 
 
@@ -75,8 +77,7 @@ def continue_as_started(args: argparse.Namespace, given: set[str], config: dict,
         args.rl_steps = config['rl_steps']
     notes = []
     sac = (learner or {}).get('sac')
-    # a learner.json from before one of these settings existed: the learner ran without it (each is a switch)
-    sac = {**dict.fromkeys(LEARNER_RESOLVED, False), **sac} if sac else {}
+    sac = {**LEARNER_BEFORE, **sac} if sac else {}
     for node, resolved, names, off in (('evolver', evolver.get('parameters', {}), EVOLVER_RESOLVED, args.no_evolver),
                                        ('learner', sac, LEARNER_RESOLVED, False)):
         missing = [dest.replace('_', ' ') for dest in names if pin(args, dest, resolved) and not off]

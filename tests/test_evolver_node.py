@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 import time
 
+import graph
 import torch
-from erlap_nodes import start_evolver, start_learner, start_sim, wait_exit
+from erlap_nodes import start, start_evolver, start_learner, start_sim, wait_exit
 
 
 def test_evolver_executes_rl_and_evolved_sequences_into_the_learners_buffer(launch, ros, tmp_path):
@@ -31,6 +33,9 @@ def test_evolver_executes_rl_and_evolved_sequences_into_the_learners_buffer(laun
     by_source = torch.bincount(buffer['source'].long(), minlength=3).tolist()
     assert all(n > 0 for n in by_source), by_source
     assert buffer['size'] == sum(by_source)
+    # the evolver kept its share of env steps, the learner waiting for it where it fell behind
+    from erlap_learner.learner import EVOLVER_LAG
+    assert by_source[1] + by_source[2] >= 1200 - EVOLVER_LAG - 200, by_source
     # episodes.csv counts the evolver's env steps beside the learner's, as they entered D
     with open(run / 'episodes.csv') as f:
         counted = [int(r['evolver_steps']) for r in csv.DictReader(f)]
@@ -62,6 +67,23 @@ def test_evolver_executes_rl_and_evolved_sequences_into_the_learners_buffer(laun
     while 'reloaded populations' not in evolver.log() and time.monotonic() < deadline:
         time.sleep(0.5)
     assert f'|P_s| {len(saved["success"])}' in evolver.log(), evolver.log()[-2000:]
+
+
+def test_the_learner_waits_for_an_evolver_slower_than_itself_so_each_runs_half_of_the_env_steps(launch, tmp_path):
+    from erlap_learner.learner import EVOLVER_LAG
+    run = tmp_path / 'run'
+    start_sim(launch)                                 # the learner's, unpaced
+    # the evolver's at 5x real time: a reach (20 control steps of 0.05 s) takes 0.2 s, several times the learner's
+    start(launch, graph.sim(namespace='/slow', task='reach', max_execution_length=60, realtime_factor=5.0), ())
+    start_evolver(launch, run / 'populations.json', '-p', 'sim_namespace:=/slow', '-p', 'evolve_every:=3')
+    learner = start_learner(launch, run, '-p', 'total_rl_steps:=400')
+    assert wait_exit(learner, 600) == 0, learner.log()[-3000:]
+    buffer = torch.load(run / 'checkpoints/learner.pt', weights_only=True)['buffer']
+    rl, p_s, p_d = torch.bincount(buffer['source'].long(), minlength=3).tolist()
+    # unpaced, the learner would have run its 400 primitives while the evolver ran a fraction of as many
+    assert 400 <= rl <= 403 and p_s + p_d >= 400 - EVOLVER_LAG - 60, (rl, p_s, p_d)      # episodes: <= 3 reaches
+    waited = re.search(r'\((\d+) s waiting for the evolver\)', learner.log())
+    assert waited and int(waited.group(1)) > 0, learner.log()[-2000:]
 
 
 def test_an_unknown_placement_is_refused_with_a_clear_message(launch, tmp_path):

@@ -21,6 +21,9 @@ CAP_EXCEEDED = PrimitiveResult.CAP_EXCEEDED                     # the episode en
 LTL_GUIDANCE = '+ltl'       # a reward mode with this suffix adds TRAPs' LTL guidance (erlap_sim/ltl.py)
 MAX_EXECUTION_LENGTH = 150  # the cap L on an episode's summed execution lengths (MAPLE's horizon), by default
 TASK_CAP = 0                # as a cap L requested of a sim: the task's own (Task.max_execution_length)
+# the populations' env steps per RL primitive (the paper's equal halves): the evolver executes no more than
+# this, and the learner waits for an evolver that falls behind it (LearnerConfig.evolver_steps_per_rl_step)
+EVOLVER_STEPS_PER_RL_STEP = 1.0
 EXECUTION_MARK = '#'       # an evolver execution's episode id: <individual id>#<execution number>
 
 

@@ -115,6 +115,14 @@ class SimClient:
             self.info = info_from_spec(response.spec, self.library or 'primitives')
         return np.asarray(response.observation, np.float32), self.info
 
+    def serve(self, timeout: float) -> None:
+        """Run one of this node's ready callbacks, waiting up to ``timeout`` s for one, where this thread is
+        the one that spins them; elsewhere (another thread spins them) just wait."""
+        if self.spin is None:
+            time.sleep(timeout)
+        else:
+            self.spin.spin_once(timeout_sec=timeout)
+
     def _pause(self, seconds: float) -> None:
         """Wait, serving this node's callbacks meanwhile where this thread is the one that spins them."""
         if self.spin is None:

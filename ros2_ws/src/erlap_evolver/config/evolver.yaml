@@ -9,6 +9,7 @@
     state_path: runs/evolver/populations.json   # saved atomically, reloaded on start
     success_share: 0.5                # share of executions drawn from P_s; the rest from P_d by UCB
     steps_per_rl_step: 1.0            # EA primitives per RL primitive at most (paper: equal halves); 0 = no limit
+                                      # (the learner's evolver_steps_per_rl_step waits for this share: set both)
     save_every: 10                    # executions between saves
     summary_period: 5.0               # s between /erlap/population summaries
     deterministic_instantiation: false

@@ -9,7 +9,13 @@ from __future__ import annotations
 from typing import Callable
 
 import numpy as np
-from erlap_core.experience import EpisodeRecord, Experience, PrimitiveEnvironment, execution_id
+from erlap_core.experience import (
+    EVOLVER_STEPS_PER_RL_STEP,
+    EpisodeRecord,
+    Experience,
+    PrimitiveEnvironment,
+    execution_id,
+)
 
 from .execution import Instantiate, execute
 from .frames import SceneFrames
@@ -34,7 +40,8 @@ class Evolver:
 
     def __init__(self, populations: Populations, env: PrimitiveEnvironment, frames: SceneFrames | None,
                  instantiate: Instantiate, emit: Callable[[Experience], None], rng: np.random.Generator, *,
-                 steps_per_rl_step: float = 1.0, success_share: float = 0.5, placement: str = 'fresh',
+                 steps_per_rl_step: float = EVOLVER_STEPS_PER_RL_STEP, success_share: float = 0.5,
+                 placement: str = 'fresh',
                  warn: Callable[[str], None] = lambda _message: None):
         check_placement(placement)
         self.populations, self.env, self.frames, self.instantiate = populations, env, frames, instantiate

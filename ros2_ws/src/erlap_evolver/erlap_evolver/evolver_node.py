@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 from erlap_core.calls import call_service_retrying, run_node
-from erlap_core.experience import Experience
+from erlap_core.experience import EVOLVER_STEPS_PER_RL_STEP, Experience
 from erlap_core.files import write_json
 from erlap_core.messages import experience_to_msg, floats, msg_to_record
 from erlap_core.sim_client import SimClient
@@ -54,7 +54,7 @@ class EvolverNode(Node):
         self.declare_parameter('success_share', 0.5)      # share of executions drawn from P_s (rest: P_d)
         # EA transitions per RL transition at most: 1.0 = the paper's fairness rule (half of all env steps
         # from the networks, half from the populations); 0 = no limit
-        self.declare_parameter('steps_per_rl_step', 1.0)
+        self.declare_parameter('steps_per_rl_step', EVOLVER_STEPS_PER_RL_STEP)
         self.declare_parameter('save_every', 10)          # executions between saves of the populations
         self.declare_parameter('summary_period', 5.0)     # s between population summaries
         self.declare_parameter('deterministic_instantiation', False)   # mean instead of sampled params

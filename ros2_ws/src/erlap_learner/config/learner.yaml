@@ -28,6 +28,8 @@
     recent_window: 50          # episodes in the progress line's success rate and return
     hold_temperatures_until_success: false  # SAC's temperatures stay at sac.initial_alpha until D has a success
     warmup_until_success: false  # uniformly random primitives, as in the warm-up, until D has a success
+    evolver_steps_per_rl_step: 1.0  # wait before an RL episode while the evolver's transitions trail this share
+                                    # (0: never); the evolver's steps_per_rl_step
     sac:
       hidden: [256, 256]
       batch_size: 256

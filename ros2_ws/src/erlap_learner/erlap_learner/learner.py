@@ -16,6 +16,7 @@ from typing import Callable
 
 import numpy as np
 from erlap_core.experience import (
+    EVOLVER_STEPS_PER_RL_STEP,
     SOURCE_EVALUATION,
     SOURCE_RL,
     ActionSpace,
@@ -34,6 +35,12 @@ from .td3 import TD3, TD3Config
 # the agents the learner can train: hierarchical SAC (ERLAP, MAPLE, flat SAC on the atomic library) and TD3
 ALGORITHMS = ('sac', 'td3')
 Agent = HierarchicalSAC | TD3
+# How far the evolver's transitions may trail their share of the RL primitives before the learner waits for
+# them (a few of its executions), and how long it may stay silent before the learner goes on without it
+# (stopped, restarting, or its share used up at a lower steps_per_rl_step than the learner's).
+EVOLVER_LAG = 100
+EVOLVER_SILENCE = 5.0      # s; the sim's evolver sends a transition every ~0.1 s, a real arm's every few s
+EVOLVER_POLL = 0.05        # s the learner idles, serving its callbacks, between checks
 
 
 def make_agent(algorithm: str, obs_dim: int, space: ActionSpace, sac: SACConfig, td3: TD3Config | None = None,
@@ -76,6 +83,12 @@ class LearnerConfig:
     # needed 10,079 on another and found none in 20,000 on a third. Off: on that third seed 800 random
     # episodes found no success either (BENCHMARKS.md, same section).
     warmup_until_success: bool = False
+    # The evolver's transitions per RL primitive that the learner keeps pace with: before each RL episode it
+    # waits (training and serving the evolver's instantiations) while they trail that share. Algorithm 1
+    # runs the populations' executions between RL episodes; here they run beside them, and an evolver whose
+    # primitives the learner instantiates ran behind it: a cleanup run ended at 78,162 of its 100,000 env
+    # steps, 64 % of them RL (BENCHMARKS.md). 0: never wait. No transitions from an evolver: no wait.
+    evolver_steps_per_rl_step: float = EVOLVER_STEPS_PER_RL_STEP
 
     def __post_init__(self):
         if self.replay_mode not in SAMPLING_MODES:
@@ -124,6 +137,8 @@ class Learner:
         self.update_budget = 0.0
         self.last_update = None
         self.success_in_buffer = False    # a successful transition has entered D (set as they enter; on resume from D)
+        self.evolver_silent_at = 0        # the evolver's transition count when it last fell silent (none yet: 0)
+        self.waited_for_evolver = 0.0     # s spent in wait_for_evolver
 
     # -- acting -------------------------------------------------------------------------------------
     def choose(self, obs: np.ndarray) -> tuple[int, np.ndarray]:
@@ -188,6 +203,31 @@ class Learner:
         self._add_to_buffer(e)
         self.counters.external_transitions += 1
         self._credit_updates(self.config.updates_per_evolver_step)
+
+    def evolver_behind(self) -> bool:
+        """Whether the evolver's transitions trail their share of the RL primitives (by EVOLVER_LAG), since
+        it last sent one: none ever (no evolver runs), or none since it fell silent, is no reason to wait."""
+        share, c = self.config.evolver_steps_per_rl_step, self.counters
+        return (share > 0 and c.external_transitions != self.evolver_silent_at
+                and c.external_transitions < share * c.rl_steps - EVOLVER_LAG)
+
+    def wait_for_evolver(self, serve: Callable[[float], None], clock: Callable[[], float] = time.monotonic) -> bool:
+        """Keep the evolver's share of env steps: while it is behind, train as the budget allows and let
+        ``serve(timeout)`` run the node's callbacks (its transitions, its instantiation requests) between
+        updates, or idle in them when no update is due. True if it went on after EVOLVER_SILENCE s without
+        a transition (the evolver stopped, or its steps_per_rl_step is below evolver_steps_per_rl_step)."""
+        c = self.counters
+        start = heard = clock()
+        seen, silent = c.external_transitions, False
+        while self.evolver_behind():
+            if c.external_transitions != seen:
+                heard, seen = clock(), c.external_transitions
+            elif clock() - heard >= EVOLVER_SILENCE:
+                self.evolver_silent_at, silent = seen, True     # wait again once it sends again
+                break
+            serve(0.0 if self.train_step_if_due() else EVOLVER_POLL)
+        self.waited_for_evolver += clock() - start
+        return silent
 
     # -- learning -----------------------------------------------------------------------------------
     def _credit_updates(self, amount: float) -> None:

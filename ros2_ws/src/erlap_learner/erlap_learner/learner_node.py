@@ -43,7 +43,7 @@ from rclpy.node import Node
 
 from . import checkpoint
 from .episode_log import COLUMNS, read_episode_log
-from .learner import EpisodeAborted, Learner, LearnerConfig, RateMeter
+from .learner import EVOLVER_SILENCE, EpisodeAborted, Learner, LearnerConfig, RateMeter
 from .sac import SACConfig
 from .td3 import TD3Config
 
@@ -210,6 +210,11 @@ class LearnerNode(Node):
         next_report, next_save = time.monotonic() + period, time.monotonic() + save_period
         try:
             while not self.stop.is_set() and not learner.done():
+                if learner.wait_for_evolver(self.sim.serve):
+                    self.get_logger().warn(
+                        f'the evolver sent nothing for {EVOLVER_SILENCE:g} s while behind its share of env steps: '
+                        'going on without it (stopped, or its steps_per_rl_step below evolver_steps_per_rl_step?)',
+                        throttle_duration_sec=60.0)
                 try:
                     learner.run_episode(self.sim)
                 except (EpisodeAborted, ConnectionError, ValueError) as err:
@@ -226,7 +231,8 @@ class LearnerNode(Node):
         finally:
             self.save()
             log_file.close()
-            self.get_logger().info(f'stopped at {c.rl_steps} steps, {c.episodes} episodes, {c.updates} updates; '
+            self.get_logger().info(f'stopped at {c.rl_steps} steps, {c.episodes} episodes, {c.updates} updates '
+                                   f'({learner.waited_for_evolver:.0f} s waiting for the evolver); '
                                    f'checkpoint {self.checkpoint_path}')
 
     def report(self, steps_per_s: float, updates_per_s: float) -> None:

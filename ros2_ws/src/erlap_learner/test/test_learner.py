@@ -5,7 +5,7 @@ import pytest
 import torch
 from erlap_core.experience import ActionSpace, EnvInfo, Experience
 from erlap_learner import checkpoint
-from erlap_learner.learner import Learner, LearnerConfig, load_agent
+from erlap_learner.learner import EVOLVER_LAG, EVOLVER_SILENCE, Learner, LearnerConfig, load_agent
 from erlap_learner.sac import HierarchicalSAC, SACConfig
 
 SPACE = ActionSpace(types=(0, 3, 4), param_dims=(2, 1, 2))
@@ -211,3 +211,43 @@ def test_the_success_lower_bound_values_a_sequence_s_first_primitive_at_once():
     # one-step targets have carried the success back little in 150 updates (slow target critics); the bound
     # regresses the first primitive's value onto what the sequence got
     assert bounded > 0.5 * returned and bounded - plain > 0.25 * returned, (plain, bounded)
+
+
+def test_the_learner_waits_for_an_evolver_behind_its_share_and_not_for_a_silent_one():
+    learner = filled_learner()
+    learner.counters.rl_steps = 500
+    served, now = [], [0.0]
+
+    def evolver_sends(n):
+        for k in range(n):
+            learner.add_external(Experience('ev', k, np.zeros(OBS_DIM), SPACE.types[0], np.zeros(2), 0.0,
+                                            np.zeros(OBS_DIM), False, False, False, 20, 'p_d'))
+
+    def serve(timeout):            # the node's callbacks: here, the evolver delivers 50 transitions a call
+        served.append(timeout)
+        now[0] += 0.1
+        evolver_sends(50)
+
+    assert not learner.wait_for_evolver(serve, clock=lambda: now[0])
+    assert served == [] and not learner.evolver_behind()      # no evolver has sent anything: MAPLE's case
+    evolver_sends(1)
+    assert learner.evolver_behind()
+    assert not learner.wait_for_evolver(serve, clock=lambda: now[0])
+    assert 500 - EVOLVER_LAG <= learner.counters.external_transitions < 500 - EVOLVER_LAG + 50
+    assert not learner.evolver_behind() and learner.waited_for_evolver == pytest.approx(0.1 * len(served))
+    assert 0.0 in served          # updates came due with its transitions: callbacks ran between them
+
+    learner.counters.rl_steps = 2000                          # far ahead; the evolver stops sending
+    silent = []
+
+    def serve_nothing(timeout):
+        silent.append(timeout)
+        now[0] += 0.5
+
+    assert learner.wait_for_evolver(serve_nothing, clock=lambda: now[0])     # it says it went on
+    assert EVOLVER_SILENCE / 0.5 <= len(silent) <= EVOLVER_SILENCE / 0.5 + 1    # gave up after the silence
+    assert not learner.evolver_behind()                       # and waits no more until it sends again
+    evolver_sends(1)
+    assert learner.evolver_behind()
+    learner.config.evolver_steps_per_rl_step = 0.0
+    assert not learner.evolver_behind()                       # 0: never wait

@@ -138,6 +138,9 @@ class Learner:
         self.last_update = None
         self.success_in_buffer = False    # a successful transition has entered D (set as they enter; on resume from D)
         self.evolver_silent_at = 0        # the evolver's transition count when it last fell silent (none yet: 0)
+        # transitions the evolver is taken to have run beyond those D received: set where it fell silent
+        # while behind, so those lost while this learner was down (or a lower share) cost one wait, not one a run
+        self.evolver_credit = 0.0
         self.waited_for_evolver = 0.0     # s spent in wait_for_evolver
 
     # -- acting -------------------------------------------------------------------------------------
@@ -209,7 +212,7 @@ class Learner:
         it last sent one: none ever (no evolver runs), or none since it fell silent, is no reason to wait."""
         share, c = self.config.evolver_steps_per_rl_step, self.counters
         return (share > 0 and c.external_transitions != self.evolver_silent_at
-                and c.external_transitions < share * c.rl_steps - EVOLVER_LAG)
+                and c.external_transitions + self.evolver_credit < share * c.rl_steps - EVOLVER_LAG)
 
     def wait_for_evolver(self, serve: Callable[[float], None], clock: Callable[[], float] = time.monotonic) -> bool:
         """Keep the evolver's share of env steps: while it is behind, train as the budget allows and let
@@ -223,7 +226,9 @@ class Learner:
             if c.external_transitions != seen:
                 heard, seen = clock(), c.external_transitions
             elif clock() - heard >= EVOLVER_SILENCE:
-                self.evolver_silent_at, silent = seen, True     # wait again once it sends again
+                # caught up as far as it goes: wait again once it sends again and trails from here
+                self.evolver_silent_at, silent = seen, True
+                self.evolver_credit = self.config.evolver_steps_per_rl_step * c.rl_steps - seen
                 break
             serve(0.0 if self.train_step_if_due() else EVOLVER_POLL)
         self.waited_for_evolver += clock() - start

@@ -246,8 +246,11 @@ def test_the_learner_waits_for_an_evolver_behind_its_share_and_not_for_a_silent_
 
     assert learner.wait_for_evolver(serve_nothing, clock=lambda: now[0])     # it says it went on
     assert EVOLVER_SILENCE / 0.5 <= len(silent) <= EVOLVER_SILENCE / 0.5 + 1    # gave up after the silence
-    assert not learner.evolver_behind()                       # and waits no more until it sends again
+    assert not learner.evolver_behind()                       # and waits no more until it sends again ...
     evolver_sends(1)
+    assert not learner.evolver_behind()                       # ... and trails by EVOLVER_LAG from where it fell
+    learner.counters.rl_steps += EVOLVER_LAG + 2              # silent (what a restarted learner never received)
     assert learner.evolver_behind()
+    assert not learner.wait_for_evolver(serve, clock=lambda: now[0])   # one wait for those, not one an episode
     learner.config.evolver_steps_per_rl_step = 0.0
     assert not learner.evolver_behind()                       # 0: never wait

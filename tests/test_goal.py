@@ -55,12 +55,16 @@ def test_the_section_says_how_the_failed_episodes_of_each_seed_below_the_floor_e
                {'task': 'cleanup', 'variant': 'ERLAP', 'seed': 0,       # above the floor: not listed
                 'evaluation': {'episodes': 100, 'success_rate': 0.97, 'failed': {**failed, 'episodes': 3}}},
                {'task': 'lift', 'variant': 'ERLAP', 'seed': 2,          # an older record: nothing to say
-                'evaluation': {'episodes': 100, 'success_rate': 0.5}}]
+                'evaluation': {'episodes': 100, 'success_rate': 0.5}},
+               {'task': 'cleanup', 'variant': 'ERLAP', 'seed': 2,       # one that counted the formula's shares
+                'evaluation': {'episodes': 100, 'success_rate': 0.82,
+                               'failed': {**failed, 'progress': {'0.40': 7, '0.70': 2}}}}]
     lines = goal.section(spec, records)
-    assert lines[-1] == ('- cleanup ERLAP seed 1: 9 of 100 evaluation episodes failed (2 with an object off the '
+    assert lines[-2] == ('- cleanup ERLAP seed 1: 9 of 100 evaluation episodes failed (2 with an object off the '
                          "table, 7 at the cap L); their returns' quartiles 0.50 / 0.50 / 0.52, 6.8 primitives on "
                          'average.')
-    assert sum(line.startswith('- ') for line in lines) == 1
+    assert lines[-1].endswith("average; the share of the task's formula they met: 7 at 0.40, 2 at 0.70.")
+    assert sum(line.startswith('- ') for line in lines) == 2
 
 
 def test_both_tables_declare_a_goal_whose_variants_they_run():

@@ -77,9 +77,11 @@ def failures(records: list[dict], goal: dict, tasks: list[str]) -> list[str]:
         failed = r['evaluation']['failed']
         ended = ', '.join(f'{n} {ENDED[how]}' for how, n in failed['ended'].items() if n)
         quartiles = ' / '.join(f'{q:.2f}' for q in failed['return_quartiles'])
+        shares = ', '.join(f'{n} at {share}' for share, n in failed.get('progress', {}).items())
         lines.append(f"- {r['task']} {r['variant']} seed {r['seed']}: {failed['episodes']} of "
                      f"{r['evaluation']['episodes']} evaluation episodes failed ({ended}); their returns' "
-                     f"quartiles {quartiles}, {failed['primitives_mean']:.1f} primitives on average.")
+                     f"quartiles {quartiles}, {failed['primitives_mean']:.1f} primitives on average"
+                     + (f"; the share of the task's formula they met: {shares}." if shares else '.'))
     return ['', 'How the failed evaluation episodes of the seeds below the floor ended:', '', *lines] if lines else []
 
 

@@ -13,6 +13,7 @@ import argparse
 import csv
 import json
 import sys
+from collections import Counter
 from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
@@ -33,13 +34,16 @@ def summarize(episodes, meta: dict) -> dict:
 
 
 def failed(episodes) -> dict:
-    """What the failed episodes are made of: how each ended (an object lost, the cap L, the executor) and
-    the quartiles of their returns, where a dense reward's stage shows how far they got."""
+    """What the failed episodes are made of: how each ended (an object lost, the cap L, the executor), the
+    quartiles of their returns, where a dense reward's stage shows how far they got, and how many ended at
+    each share of the task's formula met, which names the stage under any reward."""
     missed = [e for e in episodes if not e.success]
     ended = {how: sum(e.ended == how for e in missed) for how in ENDINGS if how != 'goal'}
     quartiles = np.quantile([e.ret for e in missed], (0.25, 0.5, 0.75)).round(3).tolist() if missed else []
+    shares = Counter(f'{e.progress:.2f}' for e in missed)
     return {'episodes': len(missed), 'ended': ended, 'return_quartiles': quartiles,
-            'primitives_mean': float(np.mean([e.primitives for e in missed])) if missed else None}
+            'primitives_mean': float(np.mean([e.primitives for e in missed])) if missed else None,
+            'progress': dict(sorted(shares.items()))}
 
 
 @contextmanager

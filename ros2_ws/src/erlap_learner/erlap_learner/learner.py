@@ -362,6 +362,7 @@ class EvaluationEpisode:
     primitives: int
     execution_length: int
     ended: str = 'goal'      # one of ENDINGS: the goal; an object off the table; the cap L; the executor failed
+    progress: float = 0.0    # share of the task's LTL formula met when it ended: how far a miss got
 
 
 def how_it_ended(record: EpisodeRecord) -> str:
@@ -385,7 +386,7 @@ def evaluate(agent: Agent, env: PrimitiveEnvironment, episodes: int = 100, first
     for seed in range(first_seed, first_seed + episodes):
         r = roll_out(env, choose, lambda e: None, f'eval-{seed}', seed, SOURCE_EVALUATION)
         results.append(EvaluationEpisode(seed, r.success, r.fitness, len(r.primitives), r.execution_length,
-                                         how_it_ended(r)))
+                                         how_it_ended(r), r.progress))
     return results
 
 

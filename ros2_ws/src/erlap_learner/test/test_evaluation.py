@@ -1,9 +1,11 @@
 """How evaluation episodes end, and what evaluation.json says of the failed ones (no ROS, no sim)."""
 
 import numpy as np
+import pytest
 from erlap_core.experience import EpisodeRecord
 from erlap_learner.evaluate import failed
-from erlap_learner.learner import EvaluationEpisode, how_it_ended
+from erlap_learner.learner import EvaluationEpisode, evaluate, how_it_ended
+from erlap_sim.embedded import EmbeddedEnv, oracle_choice
 
 
 def test_an_episode_ends_at_the_goal_by_a_lost_object_at_the_cap_or_with_its_executor():
@@ -13,15 +15,29 @@ def test_an_episode_ends_at_the_goal_by_a_lost_object_at_the_cap_or_with_its_exe
     assert how_it_ended(EpisodeRecord('d', 0, failure='step_primitive: no answer')) == 'executor'
 
 
-def test_the_failed_episodes_are_counted_by_how_they_ended_with_their_returns():
-    def episode(seed, ret, ended, primitives=7):
-        return EvaluationEpisode(seed, ended == 'goal', ret, primitives, 140, ended)
-    episodes = [episode(0, 1.0, 'goal', 4), episode(1, 0.5, 'cap'), episode(2, 0.5, 'cap'),
-                episode(3, 0.2, 'lost', 3), episode(4, 0.9, 'goal', 4)]
+def test_the_failed_episodes_are_counted_by_how_they_ended_with_their_returns_and_formula_shares():
+    def episode(seed, ret, ended, primitives=7, progress=0.4):
+        return EvaluationEpisode(seed, ended == 'goal', ret, primitives, 140, ended, progress)
+    episodes = [episode(0, 1.0, 'goal', 4, 1.0), episode(1, 0.5, 'cap', progress=0.6), episode(2, 0.5, 'cap'),
+                episode(3, 0.2, 'lost', 3, 0.2), episode(4, 0.9, 'goal', 4, 1.0), episode(5, 0.5, 'cap')]
     summary = failed(episodes)
-    assert summary['episodes'] == 3
-    assert summary['ended'] == {'lost': 1, 'cap': 2, 'executor': 0}
-    assert summary['return_quartiles'] == [0.35, 0.5, 0.5]
-    assert summary['primitives_mean'] == np.mean([7, 7, 3])
+    assert summary['episodes'] == 4
+    assert summary['ended'] == {'lost': 1, 'cap': 3, 'executor': 0}
+    assert summary['return_quartiles'] == [0.425, 0.5, 0.5]
+    assert summary['primitives_mean'] == np.mean([7, 7, 3, 7])
+    assert summary['progress'] == {'0.20': 1, '0.40': 2, '0.60': 1}      # the goal's 1.00 is no miss
+    assert list(summary['progress']) == ['0.20', '0.40', '0.60']         # in the order of the task's stages
     assert failed(episodes[:1]) == {'episodes': 0, 'ended': {'lost': 0, 'cap': 0, 'executor': 0},
-                                    'return_quartiles': [], 'primitives_mean': None}
+                                    'return_quartiles': [], 'primitives_mean': None, 'progress': {}}
+
+
+def test_an_evaluation_episode_carries_how_far_along_the_formula_its_rollout_got():
+    env = EmbeddedEnv('lift', 'sparse')
+
+    class GraspOnly:          # the oracle's first primitive, planned afresh from every observation
+        def act(self, obs, deterministic):
+            return oracle_choice(env)(obs, 0)
+    episodes = evaluate(GraspOnly(), env, episodes=2, first_seed=1)
+    # F(grasped & F(carried & F goal)): grasped and never carried meets a third of it; the cap ends it
+    assert [(e.success, e.ended) for e in episodes] == [(False, 'cap')] * 2
+    assert [e.progress for e in episodes] == pytest.approx([1 / 3] * 2)

@@ -12,7 +12,7 @@ from erlap_sim.embedded import EmbeddedEnv, oracle_choice, play
 from erlap_sim.env import LTL_PROGRESS_REWARD
 from erlap_sim.ltl import Progression, parse, progress, propositions
 from erlap_sim.tasks import TASKS
-from erlap_sim.tasks.base import GRASP, REACH, box_yaw, field, pose
+from erlap_sim.tasks.base import GRASP, REACH, RELEASE, box_yaw, field, pose
 
 STACK = 'F(grasped & F(lifted & F(above & F on)))'
 
@@ -119,6 +119,19 @@ def test_a_success_meets_the_formula_whichever_stages_the_primitives_end_states_
                       on_step=lambda out: shares.append(out.progress))
     assert record.success and shares[:-1] == [0.0] * (len(shares) - 1) and shares[-1] == 1.0
     assert env.env.formula is True and record.fitness == pytest.approx(1.0 + LTL_PROGRESS_REWARD, abs=1e-6)
+
+
+def test_a_cube_a_release_drops_into_the_bin_meets_a_third_of_cleanup_s_formula():
+    """The learned cleanup policies carry a grasped cube to the bin within the release primitive: the stage
+    is the cube in the bin, whichever primitive ended there."""
+    env = EmbeddedEnv('cleanup', 'dense')
+    obs = env.reset(0)[0]
+    cube, quat = field(env.env, obs, 'cube_a_pos'), field(env.env, obs, 'cube_a_quat')
+    spot = field(env.env, obs, 'bin_pos') + [0.04, 0, 0.06]
+    grasped = env.step(*pose(env.env, GRASP, cube, box_yaw(quat)))
+    dropped = env.step(*pose(env.env, RELEASE, spot, 0.0))
+    assert grasped.progress == 0.0 and env.env.task.propositions(env.env.data) == {'in_bin_a'}
+    assert not dropped.success and dropped.progress == pytest.approx(1 / 3)     # F in_bin_a of three stages
 
 
 @pytest.mark.parametrize('task', ['lift', 'put_into_drawer'])

@@ -198,10 +198,6 @@ class Task:
         """At least ``carry_rise`` above where it was placed."""
         return self.pos(data, body)[2] > self.rest_z.get(body, TABLE_Z) + self.carry_rise
 
-    def carried(self, data: mujoco.MjData, body: str, geoms: set[int]) -> bool:
-        """Held between the pads, raised."""
-        return self.held(data, geoms) and self.raised(data, body)
-
     def propositions(self, data: mujoco.MjData) -> set[str]:
         """The propositions of ``formula`` that hold now. ``grasped`` means held: a press from above, which the
         dense rewards' grasp test counts, can lead nowhere, and P_s ranked by progress got stuck on one."""

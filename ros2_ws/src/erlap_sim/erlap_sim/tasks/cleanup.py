@@ -42,7 +42,10 @@ class Cleanup(Task):
     success_reward = round(ABSORBING_SUCCESS_REWARD * MAX_EXECUTION_LENGTH / max_execution_length, 3)
     half = 0.02
     extra_layout = (('bin_pos', 3, 'm'),)
-    formula = 'F(carried_a & F in_bin_a) & F(carried_b & F in_bin_b) & F goal'
+    # Its stages are the cubes in the bin, in either order. No "carried" stage: the propositions are read at
+    # primitives' ends, and a release carries a grasped cube to the bin and drops it, so a stage
+    # F(carried_a & F in_bin_a) went unmet by every such trip (0 progress on a cube in the bin).
+    formula = 'F in_bin_a & F in_bin_b & F goal'
 
     def __init__(self, model):
         super().__init__(model)
@@ -81,12 +84,7 @@ class Cleanup(Task):
 
     def propositions(self, data):
         true = {'goal'} if self.success(data) else set()
-        for body, tag in (('cube_a', 'a'), ('cube_b', 'b')):
-            if self.carried(data, body, self.geoms[body]):
-                true.add(f'carried_{tag}')
-            if self.in_bin(data, body):
-                true.add(f'in_bin_{tag}')
-        return true
+        return true | {f'in_bin_{tag}' for body, tag in (('cube_a', 'a'), ('cube_b', 'b')) if self.in_bin(data, body)}
 
     def success(self, data):
         return all(self.in_bin(data, b) for b in self.objects)

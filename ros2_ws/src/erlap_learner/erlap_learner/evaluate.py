@@ -1,10 +1,11 @@
 """Evaluate a checkpoint: N episodes of the deterministic policy (argmax type, mean parameters).
 
     python -m erlap_learner.evaluate runs/x/checkpoints/learner.pt --episodes 100 --out runs/x
-writes evaluation.json (success rate, returns, how the failed episodes ended) and evaluation.csv (one row
-per episode). Episodes run on seeds unseen in training (from 1,000,000 on), in the embedded MuJoCo core
-by default, or through any node that serves the sim's interfaces (``--driver /my_arm``: a sim node or a
-real arm's driver).
+writes evaluation.json (success rate, returns, how the failed episodes ended and how far along the task's
+formula) and evaluation.csv (one row per episode); ``--trace`` adds evaluation_trace.csv (one row per
+primitive, with the positions after it). Episodes run on seeds unseen in training (from 1,000,000 on), in
+the embedded MuJoCo core by default, or through any node that serves the sim's interfaces
+(``--driver /my_arm``: a sim node or a real arm's driver).
 """
 
 from __future__ import annotations
@@ -44,6 +45,37 @@ def failed(episodes) -> dict:
     return {'episodes': len(missed), 'ended': ended, 'return_quartiles': quartiles,
             'primitives_mean': float(np.mean([e.primitives for e in missed])) if missed else None,
             'progress': dict(sorted(shares.items()))}
+
+
+class Trace:
+    """evaluation_trace.csv (``--trace``): a row for each episode's first state and one per primitive it ran,
+    with the reward, the formula's share met and the world positions the observation names (``*_pos``: the
+    gripper's, each object's, each goal place's) after it. Where a miss went wrong, from what the policy saw."""
+
+    def __init__(self, path: Path, spec):
+        self.fields = [(f.name, f.start) for f in spec.observation_layout if f.name.endswith('_pos') and f.size == 3]
+        self.names = {p.type: p.name for p in spec.primitives}
+        self.file = open(path, 'w', newline='')
+        self.writer = csv.writer(self.file)
+        self.writer.writerow(['seed', 'primitive', 'type', 'reward', 'success', 'progress',
+                              *(f'{name}_{axis}' for name, _ in self.fields for axis in 'xyz')])
+        self.k = 0
+
+    def start(self, seed: int, obs) -> None:
+        self.k = 0
+        self.row(seed, '', '', '', '', obs)
+
+    def step(self, seed: int, ptype: int, out) -> None:
+        self.k += 1
+        self.row(seed, self.names.get(ptype, ptype), f'{out.reward:.4f}', int(out.success), f'{out.progress:.3f}',
+                 out.observation)
+
+    def close(self) -> None:
+        self.file.close()
+
+    def row(self, seed, ptype, reward, success, progress, obs) -> None:
+        where = [f'{x:.4f}' for _, start in self.fields for x in obs[start:start + 3]]
+        self.writer.writerow([seed, self.k, ptype, reward, success, progress, *where])
 
 
 @contextmanager
@@ -87,27 +119,34 @@ def main(argv=None) -> int:
     parser.add_argument('--session', default='evaluate', help="the driver's session (with --driver)")
     parser.add_argument('--interface', default='service', help='service | action (with --driver)')
     parser.add_argument('--timeout', type=float, default=30.0, help='s to wait for the driver (with --driver)')
+    parser.add_argument('--trace', action='store_true',
+                        help='also write evaluation_trace.csv: every primitive, with the positions after it')
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     state, agent, info = load_agent(args.checkpoint, 'evaluate')
     meta = dict(state['meta'], task=args.task or info.task, reward_mode=args.reward_mode or info.reward_mode)
+    out = Path(args.out) if args.out else Path(args.checkpoint).resolve().parent.parent
+    out.mkdir(parents=True, exist_ok=True)
+    trace = None
     try:
         with open_env(args, meta, info) as env:
             env.reset(args.first_seed)
             if env.info.space != info.space or env.info.obs_dim != info.obs_dim:
                 print(f'evaluate: task {meta["task"]} has other spaces than the checkpoint', file=sys.stderr)
                 return 1
-            episodes = evaluate(agent, env, args.episodes, args.first_seed)
+            trace = Trace(out / 'evaluation_trace.csv', env.spec) if args.trace else None
+            episodes = evaluate(agent, env, args.episodes, args.first_seed, trace=trace)
     except ConnectionError as err:
         print(f'evaluate: {err}', file=sys.stderr)
         return 1
+    finally:
+        if trace is not None:
+            trace.close()
     summary = summarize(episodes, meta)
     summary['checkpoint'] = str(args.checkpoint)
     summary['driver'] = args.driver or 'embedded'
     counters = state['counters']
     summary['rl_steps'] = counters.get('rl_steps', counters.get('env_steps'))   # older checkpoints: env_steps
-    out = Path(args.out) if args.out else Path(args.checkpoint).resolve().parent.parent
-    out.mkdir(parents=True, exist_ok=True)
     (out / 'evaluation.json').write_text(json.dumps(summary, indent=2) + '\n')
     with open(out / 'evaluation.csv', 'w', newline='') as f:
         writer = csv.DictWriter(f, fieldnames=list(asdict(episodes[0])))

@@ -374,17 +374,27 @@ def how_it_ended(record: EpisodeRecord) -> str:
 
 
 def evaluate(agent: Agent, env: PrimitiveEnvironment, episodes: int = 100, first_seed: int = 10**6,
-             deterministic: bool = True) -> list[EvaluationEpisode]:
-    """Run the policy (argmax type, mean parameters) on ``episodes`` seeds unseen in training."""
+             deterministic: bool = True, trace=None) -> list[EvaluationEpisode]:
+    """Run the policy (argmax type, mean parameters) on ``episodes`` seeds unseen in training. A ``trace``
+    sees each episode's first state (``trace.start(seed, obs)``) and each primitive's outcome
+    (``trace.step(seed, ptype, out)``)."""
     info = env.reset(first_seed)[1]         # the lengths l and the cap L
+    chosen = []
 
     def choose(obs, length):
         ptype, params = agent.act(obs, deterministic)
+        if trace is not None and length == 0:
+            trace.start(seed, obs)
+        chosen[:] = [ptype]
         return None if length + info.length(ptype) > info.max_execution_length else (ptype, params)
+
+    def on_step(out):
+        trace.step(seed, chosen[0], out)
 
     results = []
     for seed in range(first_seed, first_seed + episodes):
-        r = roll_out(env, choose, lambda e: None, f'eval-{seed}', seed, SOURCE_EVALUATION)
+        r = roll_out(env, choose, lambda e: None, f'eval-{seed}', seed, SOURCE_EVALUATION,
+                     on_step=on_step if trace is not None else None)
         results.append(EvaluationEpisode(seed, r.success, r.fitness, len(r.primitives), r.execution_length,
                                          how_it_ended(r), r.progress))
     return results

@@ -1,9 +1,11 @@
 """How evaluation episodes end, and what evaluation.json says of the failed ones (no ROS, no sim)."""
 
+import csv
+
 import numpy as np
 import pytest
 from erlap_core.experience import EpisodeRecord
-from erlap_learner.evaluate import failed
+from erlap_learner.evaluate import Trace, failed
 from erlap_learner.learner import EvaluationEpisode, evaluate, how_it_ended
 from erlap_sim.embedded import EmbeddedEnv, oracle_choice
 
@@ -31,13 +33,26 @@ def test_the_failed_episodes_are_counted_by_how_they_ended_with_their_returns_an
                                     'return_quartiles': [], 'primitives_mean': None, 'progress': {}}
 
 
-def test_an_evaluation_episode_carries_how_far_along_the_formula_its_rollout_got():
+def test_an_evaluation_episode_and_its_trace_carry_how_far_along_the_formula_its_rollout_got(tmp_path):
     env = EmbeddedEnv('lift', 'sparse')
 
     class GraspOnly:          # the oracle's first primitive, planned afresh from every observation
         def act(self, obs, deterministic):
             return oracle_choice(env)(obs, 0)
-    episodes = evaluate(GraspOnly(), env, episodes=2, first_seed=1)
+    trace = Trace(tmp_path / 'trace.csv', env.spec)
+    episodes = evaluate(GraspOnly(), env, episodes=2, first_seed=1, trace=trace)
+    trace.close()
     # F(grasped & F(carried & F goal)): grasped and never carried meets a third of it; the cap ends it
     assert [(e.success, e.ended) for e in episodes] == [(False, 'cap')] * 2
     assert [e.progress for e in episodes] == pytest.approx([1 / 3] * 2)
+    rows = list(csv.DictReader(open(tmp_path / 'trace.csv')))
+    for seed, e in zip((1, 2), episodes):       # each episode: its first state, then a row per primitive
+        mine = [r for r in rows if r['seed'] == str(seed)]
+        assert [r['primitive'] for r in mine] == [str(k) for k in range(e.primitives + 1)]
+        assert {r['type'] for r in mine[1:]} == {'grasp'}
+        assert float(mine[-1]['progress']) == pytest.approx(1 / 3, abs=1e-3)
+        start = env.reset(seed)[0]
+        cube = next(f for f in env.spec.observation_layout if f.name == 'cube_pos')
+        assert [float(mine[0][f'cube_pos_{a}']) for a in 'xyz'] == pytest.approx(start[cube.start:cube.start + 3],
+                                                                              abs=1e-4)
+    assert float(mine[-1]['cube_pos_z']) > float(mine[0]['cube_pos_z'])    # held up off the table

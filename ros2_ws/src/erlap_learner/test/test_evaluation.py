@@ -1,4 +1,4 @@
-"""How evaluation episodes end, and what evaluation.json says of the failed ones (no ROS, no sim)."""
+"""How evaluation episodes end, what evaluation.json says of the failed ones, and the trace (no ROS)."""
 
 import csv
 

@@ -25,13 +25,16 @@ table1:
     ERLAP-success: 0  # a lever, where ERLAP misses: P_s ranked by success rate first (seeds_by_task)
     ERLAP-bound: 0    # a lever, where the learner takes up rare successes late: a successful episode's return
     #                   bounds its critic targets from below (sac.success_lower_bound; seeds_by_task)
+    ERLAP-imitate: 0  # a lever, the same: the actors imitate successful episodes' primitives that the critic
+    #                   rates above their own choice (sac.self_imitation; seeds_by_task)
   seeds_by_task:    # task: {variant: seeds} where a claim rests on a difference within the spread of 3
     lift: {ERLAP: 5, MAPLE: 5}     # ERLAP's steps to 90 % against evolution off's
     nut_assembly: {ERLAP-success: 3, ERLAP-bound: 1}   # ERLAP-success: the cells that made success_first ERLAP's
     #   rank on the task (by fitness P_s turned away the RL successes that carried). ERLAP-bound on seed 0, whose
     #   learner took up the successes slowly (ERLAP on it: 83 %, training success 62 % at the budget)
-    cleanup: {ERLAP-bound: 3}          # the cells that made the bound cleanup's learner default (ERLAP without
-    #   it: 97 / 100 / 67 %; seed 2's P_s had a first success at 14,136 env steps, RL's success 0 % at 42,310)
+    cleanup: {ERLAP-bound: 3, ERLAP-imitate: 3}   # ERLAP-bound: the cells that made the bound cleanup's learner
+    #   default (ERLAP without it: 97 / 100 / 67 %; seed 2's P_s had a first success at 14,136 env steps, RL's
+    #   success 0 % at 42,310). ERLAP-imitate: ERLAP with it took up P_s's successes ~30,000 env steps late
     # cleanup, ERLAP-success seed 2 (ERLAP's 67 %): 30 %, its first success at 79,040 env steps; run no further
   paper:            # the paper's Table 1, % success, in the order of tasks above
     TD3: [75.0, 0.0, 0.0, 0.0, 0.0, 0.0]

@@ -80,6 +80,17 @@ def test_train_ltl_gives_every_node_the_guided_reward_mode(tmp_path):
     assert not any(n.package == 'erlap_evolver' for n in nodes)      # TRAPs: no populations
 
 
+def test_erlap_imitate_hands_its_weight_to_the_learner_node_alone(tmp_path):
+    from compare import VARIANTS
+    from train import parse_args, run_graph
+    nodes = run_graph(parse_args(['--task', 'cleanup', *VARIANTS['ERLAP-imitate'][0]]), tmp_path)
+    learner = [n for n in nodes if n.package == 'erlap_learner']
+    assert len(learner) == 1 and learner[0].params['sac.self_imitation'] == 1.0
+    assert not any('sac.self_imitation' in n.params for n in nodes if n.package != 'erlap_learner')
+    plain = next(n for n in run_graph(parse_args(['--task', 'cleanup']), tmp_path) if n.package == 'erlap_learner')
+    assert 'sac.self_imitation' not in plain.params            # the learner's default (0: off) decides
+
+
 def test_train_hands_the_evolver_options_to_the_evolver_node_alone(tmp_path):
     from train import parse_args, run_graph
     nodes = run_graph(parse_args(['--task', 'reach', '--rank', 'success_first', '--gene-frame', 'world']), tmp_path)

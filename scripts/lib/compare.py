@@ -9,7 +9,8 @@ and ERLAP-progress (ties of fitness broken by novelty or by progress, nothing ke
 (both sparse defaults, also under a dense reward), ERLAP-bound (ERLAP, and the return of a successful
 episode bounds its critic targets from below), ERLAP-progress+kept+bound (both sparse defaults and that
 bound), MAPLE-like (evolution off), MAPLE+PER (evolution off, half successful / half failed batches),
-MAPLE+bound (evolution off, the success lower bound), SAC and TD3 (flat, the atomic library), TRAPs
+MAPLE+bound (evolution off, the success lower bound), ERLAP-imitate (ERLAP, and its actors imitate the
+primitives of successful episodes that the critic rates above their own), SAC and TD3 (flat, the atomic library), TRAPs
 (evolution off, the task's LTL formula progressed in the observation and the reward). ERLAP's learner
 gets half of the steps and the evolver the other half (its ``steps_per_rl_step`` is 1), as in the paper.
 Every run is a ``scripts/train`` run directory; the comparison reads their evaluation.json and the
@@ -57,12 +58,13 @@ VARIANTS = {  # name -> (scripts/train options, share of the total steps the lea
     'TD3': (['--no-evolver', '--library', 'atomic', '--algorithm', 'td3'], 1.0),
     'TRAPs': (['--no-evolver', '--ltl'], 1.0),
     'ERLAP-bound': (['--success-lower-bound'], 0.5),
+    'ERLAP-imitate': (['--self-imitation', '1.0'], 0.5),
 }
 MAX_DOMAIN = 101       # the highest ROS_DOMAIN_ID ROS 2 recommends on Linux
 # one each; the grids' variants (ERLAP and its levers, the baselines) far apart
 COLORS = dict(zip(VARIANTS, ('tab:red', 'tab:pink', 'indianred', 'tab:orange', 'tab:olive', 'tab:cyan', 'black',
                              'darkgoldenrod', 'sienna', 'goldenrod', 'tab:blue', 'tab:green', 'teal', 'tab:gray',
-                             'tab:brown', 'tab:purple', 'magenta'), strict=True))
+                             'tab:brown', 'tab:purple', 'magenta', 'darkviolet'), strict=True))
 
 
 def read_csv(path: Path) -> list[dict]:

@@ -207,6 +207,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="the critic's target on a successful episode's transitions is at least the discounted "
                              'return that episode got (sac.success_lower_bound; default: on for dense cleanup, '
                              'off elsewhere)')
+    parser.add_argument('--self-imitation', type=float, metavar='WEIGHT',
+                        help="the actors also imitate, times WEIGHT, the primitives of successful episodes that the "
+                             "critic rates above the policy's choice (sac.self_imitation; default 0: off)")
     parser.add_argument('--sims', type=int, choices=(1, 2), default=2,
                         help='sim nodes: 2 = one for the learner, one for the evolver (default)')
     parser.add_argument('--max-restarts', type=int, default=3, help='restarts per node before the run stops')
@@ -268,6 +271,8 @@ def run_graph(args, run: Path) -> list[graph.NodeSpec]:
                 ('warmup_until_success', args.explore_until_success)) if value})
             if args.success_lower_bound is not None:      # else the task's default (erlap_learner.sac)
                 node.params['sac.success_lower_bound'] = args.success_lower_bound
+            if args.self_imitation is not None:
+                node.params['sac.self_imitation'] = args.self_imitation
         if node.package == 'erlap_evolver':
             node.params.update({name: value for name, value in (
                 ('gene_frame', args.gene_frame), ('rank', args.rank),

@@ -45,6 +45,8 @@
       success_reward: -1.0     # per-step value of an absorbing success state (0 = plain terminal; -1 = the task's)
       # success_lower_bound:   targets of a successful episode's transitions >= the return it got (MCAC);
       #                        by task: on for dense cleanup, off elsewhere (sac.DENSE_TASK_DEFAULTS)
+      self_imitation: 0.0      # weight of imitating successful episodes' primitives the critic rates above
+                               # the policy's (Q filter); 0 = off (scripts/compare's ERLAP-imitate: 1.0)
       update_precision: auto   # auto (bfloat16 where the CPU has AMX/AVX512-BF16, else float32) | float32 | bfloat16
       normalize_observations: true  # standardize inputs by running statistics of D's states
       obs_min_std: 0.01        # floor of those standard deviations (1 unit per cm at most)

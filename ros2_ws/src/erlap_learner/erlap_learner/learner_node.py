@@ -155,7 +155,8 @@ class LearnerNode(Node):
             f'{list(info.space.types)}, L {info.max_execution_length}, replay {self.config.replay_mode}, '
             f'discount {learner.sac_config.gamma:g}, absorbing success {learner.sac_config.success_reward:g}'
             f'{", temperatures held until D has a success" if self.config.hold_temperatures_until_success else ""}'
-            f'{", success lower bound" if learner.sac_config.success_lower_bound else ""}{resumed}')
+            f'{", success lower bound" if learner.sac_config.success_lower_bound else ""}'
+            f'{f", self-imitation {imitation:g}" if (imitation := learner.sac_config.self_imitation) else ""}{resumed}')
         self.record_settings()
 
     def record_settings(self) -> None:

@@ -136,13 +136,28 @@ class ParameterNetworks(nn.Module):
         """
         mean, log_std = self.distribution(obs)
         u = mean if deterministic else mean + log_std.exp() * torch.randn_like(mean)
-        x = torch.tanh(u)
-        # log N(u; mean, std) minus the tanh Jacobian log(1 - tanh(u)^2), written stably
-        normal = -0.5 * ((u - mean) / log_std.exp()) ** 2 - log_std - 0.5 * math.log(2 * math.pi)
-        log_jacobian = 2.0 * (math.log(2.0) - u - F.softplus(-2.0 * u))
         mask = self.mask[:, None, :]
-        log_prob = ((normal - log_jacobian) * mask).sum(-1)
-        return x * mask, log_prob
+        return torch.tanh(u) * mask, squashed_log_prob(u, mean, log_std, mask)
+
+    def log_prob_of(self, obs: torch.Tensor, type_index: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
+        """log pi_p^a(x|s) of given parameters x (B, max_dim) of given types (B,): (B,). Parameters at the
+        bounds +-1 count as just inside them, where tanh's inverse is finite."""
+        mean, log_std = self.distribution(obs)
+        rows = torch.arange(obs.shape[0], device=obs.device)
+        mean, log_std = mean[type_index, rows], log_std[type_index, rows]          # (B, max_dim)
+        u = torch.atanh(x.clamp(-1.0 + BOUND_MARGIN, 1.0 - BOUND_MARGIN))
+        return squashed_log_prob(u, mean, log_std, self.mask[type_index])
+
+
+BOUND_MARGIN = 1e-4        # |x| <= 1 - this when a given x is scored: atanh(1 - 1e-4) = 4.95
+
+
+def squashed_log_prob(u: torch.Tensor, mean: torch.Tensor, log_std: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """log density of x = tanh(u), u ~ N(mean, exp(log_std)^2), summed over the unmasked last dim: log N(u;
+    mean, std) minus the tanh Jacobian log(1 - tanh(u)^2), written stably."""
+    normal = -0.5 * ((u - mean) / log_std.exp()) ** 2 - log_std - 0.5 * math.log(2 * math.pi)
+    log_jacobian = 2.0 * (math.log(2.0) - u - F.softplus(-2.0 * u))
+    return ((normal - log_jacobian) * mask).sum(-1)
 
 
 class TwinCritic(nn.Module):

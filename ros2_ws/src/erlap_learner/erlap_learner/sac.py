@@ -86,6 +86,13 @@ class SACConfig:
     # reward one-step targets carry a rare success back one primitive per round of target updates; the
     # bound carries it to every primitive of the sequence at once. On by default for dense cleanup.
     success_lower_bound: bool = False
+    # Self-imitation of successful episodes (0: off): the actors also maximize, times this weight, the
+    # log-likelihood log pi_a(a|s) + log pi_p^a(x|s) of the primitives of episodes that reached the goal,
+    # where the critic rates that primitive above the policy's own choice (the Q filter of Nair et al. 2018;
+    # Oh et al. 2018 imitate their own good episodes). The policy-gradient terms move the actors only as far as
+    # the critic's slope reaches; this pulls them to the populations' successes directly (cleanup's learner
+    # took those up 30,000 env steps late, BENCHMARKS.md).
+    self_imitation: float = 0.0
     # Compute precision of the gradient update's matrix products: 'bfloat16' runs every layer of every
     # network on the CPU's AMX/AVX-512 bf16 units (torch.autocast, products accumulated in float32); weights,
     # Adam's state, the network outputs and the losses stay float32. Acting always computes in float32.
@@ -262,10 +269,24 @@ class HierarchicalSAC:
         # temperatures: alpha rises while the entropy is below its target and falls while above
         type_gap = (probs * (log_probs + self.target_entropy_type)).sum(-1).detach()
         param_gap = (probs * (param_log_prob.T + self.target_entropy_param)).sum(-1).detach()
-        return {'task': task_loss, 'param': param_loss,
-                'alpha_type': -(self.log_alpha_type * type_gap).mean(),
-                'alpha_param': -(self.log_alpha_param * param_gap).mean(),
-                'type_entropy': -(probs * log_probs).sum(-1).mean().detach()}
+        losses = {'task': task_loss, 'param': param_loss,
+                  'alpha_type': -(self.log_alpha_type * type_gap).mean(),
+                  'alpha_param': -(self.log_alpha_param * param_gap).mean(),
+                  'type_entropy': -(probs * log_probs).sum(-1).mean().detach()}
+        if self.config.self_imitation > 0 and batch.mc_return is not None:
+            losses['imitation'] = self.imitation_loss(batch, log_probs, (probs * q_all).sum(-1).detach())
+        return losses
+
+    def imitation_loss(self, batch: Batch, log_probs: torch.Tensor, v_policy: torch.Tensor) -> torch.Tensor:
+        """SACConfig.self_imitation: -w mean_B[kept (log pi_a(a|s) + log pi_p^a(x|s))] over the batch's
+        (s, a, x), kept where the episode reached the goal (a finite G_t) and min_j Q_j(s, a, x) exceeds
+        the policy's E_{a~pi_a} Q(s, a, x_a)."""
+        with torch.no_grad():
+            q_data = self.critic(batch.obs, batch.type_index, batch.params).min(0).values
+            kept = (torch.isfinite(batch.mc_return) & (q_data > v_policy)).float()
+        log_type = log_probs.gather(1, batch.type_index[:, None])[:, 0]
+        log_param = self.param_nets.log_prob_of(batch.obs, batch.type_index, batch.params)
+        return -self.config.self_imitation * (kept * (log_type + log_param)).mean()
 
     def precision(self) -> torch.autocast:
         return torch.autocast('cpu', dtype=torch.bfloat16, enabled=self.update_precision == 'bfloat16')
@@ -285,7 +306,8 @@ class HierarchicalSAC:
         self.actor_optimizer.zero_grad(set_to_none=True)
         self.alpha_optimizer.zero_grad(set_to_none=True)
         # disjoint parameters: one backward pass fills the actors' and the temperatures' gradients
-        (loss['task'] + loss['param'] + loss['alpha_type'] + loss['alpha_param']).backward()
+        actors = loss['task'] + loss['param'] + loss.get('imitation', 0.0)
+        (actors + loss['alpha_type'] + loss['alpha_param']).backward()
         self.actor_optimizer.step()
         if tune_temperatures:
             self.alpha_optimizer.step()

@@ -250,3 +250,45 @@ def test_observation_normalizer_matches_numpy_moments_in_any_batching():
     assert torch.allclose(out[0], torch.as_tensor((np.array([0.8, 0.0, 5.0]) - data.mean(0)) / expected_std,
                                                   dtype=torch.float32), atol=1e-4)
     assert torch.equal(out[1], torch.tensor([10.0, 10.0, -10.0]))   # clipped
+
+
+def test_self_imitation_matches_its_definition_by_hand_and_is_absent_when_off():
+    agent = small_agent(self_imitation=0.7)
+    batch = random_batch()
+    batch.mc_return = torch.tensor([2.0, 3.0, -math.inf, 1.0])       # the third's episode did not succeed
+    torch.manual_seed(5)
+    loss = agent.actor_losses(batch)['imitation']
+    torch.manual_seed(5)
+    with torch.no_grad():
+        probs, log_probs = agent.task_net(batch.obs)
+        x, _ = agent.param_nets(batch.obs)
+        mean, log_std = agent.param_nets.distribution(batch.obs)
+    expected, n = 0.0, len(batch.reward)
+    for b in range(n):
+        v = sum(probs[b, a].item() * agent.critic(batch.obs[b:b + 1], torch.tensor([a]), x[a, b][None]).min().item()
+                for a in range(SPACE.n_types))
+        a = int(batch.type_index[b])
+        q = agent.critic(batch.obs[b:b + 1], batch.type_index[b:b + 1], batch.params[b:b + 1]).min().item()
+        if math.isfinite(batch.mc_return[b].item()) and q > v:
+            log_px = sum(squashed_gaussian_log_prob(math.atanh(float(batch.params[b, i])), float(mean[a, b, i]),
+                                                    float(log_std[a, b, i])) for i in range(SPACE.param_dims[a]))
+            expected -= 0.7 * (log_probs[b, a].item() + log_px) / n
+    assert loss.item() == pytest.approx(expected, rel=1e-4, abs=1e-5)
+    assert 'imitation' not in small_agent().actor_losses(batch)      # off by default
+
+
+def test_self_imitation_pulls_the_policy_toward_a_successful_primitive():
+    """The same updates on one successful transition, with and without the term: with it, the policy
+    puts more likelihood on the primitive that episode ran."""
+    def likelihood_after(weight):
+        agent = HierarchicalSAC(OBS_DIM, SPACE, SACConfig(hidden=(16,), self_imitation=weight), seed=3)
+        batch = Batch(torch.ones(8, OBS_DIM), torch.full((8,), 2), torch.tensor([[0.6, -0.4]] * 8),
+                      torch.ones(8), torch.zeros(8, OBS_DIM), torch.ones(8), torch.ones(8),
+                      torch.full((8,), 10.0))
+        for _ in range(200):
+            agent.update(batch)
+        with torch.no_grad():
+            _, log_probs = agent.task_net(batch.obs[:1])
+            log_px = agent.param_nets.log_prob_of(batch.obs[:1], batch.type_index[:1], batch.params[:1])
+        return float(log_probs[0, 2] + log_px[0])
+    assert likelihood_after(1.0) > likelihood_after(0.0) + 1.0

@@ -3,9 +3,9 @@
     python -m erlap_learner.evaluate runs/x/checkpoints/learner.pt --episodes 100 --out runs/x
 writes evaluation.json (success rate, returns, how the failed episodes ended and how far along the task's
 formula) and evaluation.csv (one row per episode); ``--trace`` adds evaluation_trace.csv (one row per
-primitive, with the positions after it). Episodes run on seeds unseen in training (from 1,000,000 on), in
-the embedded MuJoCo core by default, or through any node that serves the sim's interfaces
-(``--driver /my_arm``: a sim node or a real arm's driver).
+primitive, with the positions after it) and prints what the misses are made of (``erlap_learner.misses``).
+Episodes run on seeds unseen in training (from 1,000,000 on), in the embedded MuJoCo core by default, or
+through any node that serves the sim's interfaces (``--driver /my_arm``: a sim node or a real arm's driver).
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ import numpy as np
 import torch
 
 from .learner import ENDINGS, evaluate, load_agent
+from .misses import report as misses_report
 
 
 def summarize(episodes, meta: dict) -> dict:
@@ -158,6 +159,8 @@ def main(argv=None) -> int:
           f'{len(episodes)} episodes, return {summary["return_mean"]:.3f} ± {summary["return_std"]:.3f}'
           + (f'; {misses["episodes"]} failed ({ended})' if misses['episodes'] else '')
           + f' -> {out / "evaluation.json"}')
+    if args.trace:
+        print('\n'.join(misses_report(out)))
     return 0
 
 

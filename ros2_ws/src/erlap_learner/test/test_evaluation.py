@@ -56,3 +56,25 @@ def test_an_evaluation_episode_and_its_trace_carry_how_far_along_the_formula_its
         assert [float(mine[0][f'cube_pos_{a}']) for a in 'xyz'] == pytest.approx(start[cube.start:cube.start + 3],
                                                                               abs=1e-4)
     assert float(mine[-1]['cube_pos_z']) > float(mine[0]['cube_pos_z'])    # held up off the table
+
+
+def test_the_misses_report_names_the_objects_a_first_stage_nudged_and_where_each_miss_left_them(tmp_path):
+    from erlap_learner.misses import report
+    with open(tmp_path / 'evaluation.csv', 'w') as f:
+        f.write('seed,success\n1,False\n2,True\n')
+    header = 'seed,primitive,type,reward,success,progress,' + ','.join(
+        f'{name}_pos_{axis}' for name in ('grip', 'a', 'b', 'bin') for axis in 'xyz')
+
+    def row(seed, k, progress, a, b):
+        return ','.join(map(str, (seed, k, 'grasp' if k else '', 0, 0, progress, 0, 0, 1, *a, *b, 0.5, 0, 0.8)))
+    trace = [row(1, 0, '', (0, 0, 0.8), (0.08, 0, 0.8)), row(1, 1, 0.0, (0, 0, 0.8), (0.08, 0, 0.8)),
+             row(1, 2, 0.33, (0.5, 0, 0.8), (0.11, 0, 0.8)),        # cube a in, b nudged 3 cm on the way
+             row(2, 0, '', (0, 0, 0.8), (0.12, 0, 0.8)), row(2, 1, 0.33, (0.5, 0, 0.8), (0.12, 0, 0.8)),
+             row(2, 2, 1.0, (0.5, 0, 0.8), (0.5, 0.02, 0.8))]
+    (tmp_path / 'evaluation_trace.csv').write_text('\n'.join([header, *trace]) + '\n')
+    lines = report(tmp_path)
+    assert lines[0].endswith('1 of 2 episodes reached the goal; objects a_pos, b_pos')    # bin_pos stays put
+    assert ('  b_pos, where the first stage was about another object: moved by it > 2 cm in 1 episodes (0 % '
+            'reached the goal), < 1 cm in 1 (100 %)') in lines
+    assert not any(line.startswith('  a_pos, where') for line in lines)        # every first stage was a's
+    assert lines[-1] == '  missed 1 (share 0.33): from its placement at the end a_pos 50 cm, b_pos 3 cm'

@@ -4,6 +4,7 @@
 
 Per DIR, over the objects of the trace (the ``*_pos`` fields other than the gripper's that move in some
 episode; the goal places stay put):
+  * the primitive types up to the first stage, by how many episodes ran them;
   * success by how far apart the first two objects were placed, in quartiles of that distance;
   * the first stage: the first primitive after which the share of the task's formula met rose. How far it
     moved each other object from where it was placed, and the success rate of the episodes where that was
@@ -16,7 +17,7 @@ from __future__ import annotations
 import argparse
 import csv
 import sys
-from collections import defaultdict
+from collections import Counter, defaultdict
 from pathlib import Path
 
 import numpy as np
@@ -74,6 +75,9 @@ def report(run: Path) -> list[str]:
             inside = (apart >= lo) & ((apart < hi) | (hi == edges[-1]))      # each episode in one quartile
             lines.append(f'  {a} and {b} placed {100 * lo:.1f}-{100 * hi:.1f} cm apart: {inside.sum()} episodes, '
                          f'{(~ok[inside]).sum()} failed')
+    ways = Counter(' '.join(r['type'] for r in rows[s][1:k + 1]) for s in seeds if (k := first_stage(rows[s])))
+    lines.append('  the primitives up to the first stage: '
+                 + ', '.join(f'{way} ({n})' for way, n in ways.most_common()) if ways else '  no stage met')
     nudges = {s: stage_nudges(rows[s], objects) for s in seeds}
     for name in objects:
         moved = [(n[name], success[s]) for s, n in nudges.items() if name in n]

@@ -77,4 +77,5 @@ def test_the_misses_report_names_the_objects_a_first_stage_nudged_and_where_each
     assert ('  b_pos, where the first stage was about another object: moved by it > 2 cm in 1 episodes (0 % '
             'reached the goal), < 1 cm in 1 (100 %)') in lines
     assert not any(line.startswith('  a_pos, where') for line in lines)        # every first stage was a's
+    assert '  the primitives up to the first stage: grasp grasp (1), grasp (1)' in lines
     assert lines[-1] == '  missed 1 (share 0.33): from its placement at the end a_pos 50 cm, b_pos 3 cm'

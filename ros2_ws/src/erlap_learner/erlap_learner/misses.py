@@ -52,9 +52,9 @@ def first_stage(rows: list[dict]) -> int | None:
     return next((k for k, r in enumerate(rows) if k and float(r['progress']) > 0), None)
 
 
-def stage_nudges(rows: list[dict], objects: list[str]) -> dict[str, float]:
-    """How far the first stage moved each object but the one it was about (the one it moved most)."""
-    k = first_stage(rows)
+def stage_nudges(rows: list[dict], objects: list[str], k: int | None) -> dict[str, float]:
+    """How far the first stage (after row ``k``) moved each object but the one it was about (the one it moved
+    most)."""
     if k is None:
         return {}
     moved = {name: distance(rows, name, k) for name in objects}
@@ -75,10 +75,11 @@ def report(run: Path) -> list[str]:
             inside = (apart >= lo) & ((apart < hi) | (hi == edges[-1]))      # each episode in one quartile
             lines.append(f'  {a} and {b} placed {100 * lo:.1f}-{100 * hi:.1f} cm apart: {inside.sum()} episodes, '
                          f'{(~ok[inside]).sum()} failed')
-    ways = Counter(' '.join(r['type'] for r in rows[s][1:k + 1]) for s in seeds if (k := first_stage(rows[s])))
+    stages = {s: first_stage(rows[s]) for s in seeds}
+    ways = Counter(' '.join(r['type'] for r in rows[s][1:k + 1]) for s, k in stages.items() if k)
     lines.append('  the primitives up to the first stage: '
                  + ', '.join(f'{way} ({n})' for way, n in ways.most_common()) if ways else '  no stage met')
-    nudges = {s: stage_nudges(rows[s], objects) for s in seeds}
+    nudges = {s: stage_nudges(rows[s], objects, stages[s]) for s in seeds}
     for name in objects:
         moved = [(n[name], success[s]) for s, n in nudges.items() if name in n]
         if moved:

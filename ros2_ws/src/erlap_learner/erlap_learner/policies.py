@@ -134,15 +134,22 @@ class ParameterNetworks(nn.Module):
 
         Padding dims of x are 0 and contribute nothing to the log-probability.
         """
-        mean, log_std = self.distribution(obs)
+        return self.sample(*self.distribution(obs), deterministic=deterministic)
+
+    def sample(self, mean: torch.Tensor, log_std: torch.Tensor,
+               deterministic: bool = False) -> tuple[torch.Tensor, torch.Tensor]:
+        """``forward`` from a ``distribution`` already computed, so one pass can serve a sample and a
+        ``log_prob_of``."""
         u = mean if deterministic else mean + log_std.exp() * torch.randn_like(mean)
         mask = self.mask[:, None, :]
         return torch.tanh(u) * mask, squashed_log_prob(u, mean, log_std, mask)
 
-    def log_prob_of(self, obs: torch.Tensor, type_index: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
-        """log pi_p^a(x|s) of given parameters x (B, max_dim) of given types (B,): (B,). Parameters at the
-        bounds +-1 count as just inside them, where tanh's inverse is finite."""
-        mean, log_std = self.distribution(obs)
+    def log_prob_of(self, obs: torch.Tensor, type_index: torch.Tensor, x: torch.Tensor,
+                    distribution: tuple[torch.Tensor, torch.Tensor] | None = None) -> torch.Tensor:
+        """log pi_p^a(x|s) of given parameters x (B, max_dim) of given types (B,): (B,), from ``distribution``
+        (obs's, as ``distribution`` returns it) when given. Parameters at the bounds +-1 count as just inside
+        them, where tanh's inverse is finite."""
+        mean, log_std = self.distribution(obs) if distribution is None else distribution
         rows = torch.arange(obs.shape[0], device=obs.device)
         mean, log_std = mean[type_index, rows], log_std[type_index, rows]          # (B, max_dim)
         u = torch.atanh(x.clamp(-1.0 + BOUND_MARGIN, 1.0 - BOUND_MARGIN))

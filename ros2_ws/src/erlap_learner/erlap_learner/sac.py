@@ -257,7 +257,8 @@ class HierarchicalSAC:
     def actor_losses(self, batch: Batch) -> dict[str, torch.Tensor]:
         """Eqs. 3 and 4 and the two temperature losses, with E_{a~pi_a} taken exactly over all types."""
         probs, log_probs = self.task_net(batch.obs)                          # (B, T)
-        params, param_log_prob = self.param_nets(batch.obs)                  # (T, B, D), (T, B)
+        distribution = self.param_nets.distribution(batch.obs)              # shared with the imitation term
+        params, param_log_prob = self.param_nets.sample(*distribution)       # (T, B, D), (T, B)
         self.critic.requires_grad_(False)     # the actor losses move the actors only
         q_all = self.critic.all_types(batch.obs, params).min(0).values.T    # (B, T)
         self.critic.requires_grad_(True)
@@ -274,10 +275,12 @@ class HierarchicalSAC:
                   'alpha_param': -(self.log_alpha_param * param_gap).mean(),
                   'type_entropy': -(probs * log_probs).sum(-1).mean().detach()}
         if self.config.self_imitation > 0 and batch.mc_return is not None:
-            losses['imitation'] = self.imitation_loss(batch, log_probs, (probs * q_all).sum(-1).detach())
+            losses['imitation'] = self.imitation_loss(batch, log_probs, (probs * q_all).sum(-1).detach(),
+                                                      distribution)
         return losses
 
-    def imitation_loss(self, batch: Batch, log_probs: torch.Tensor, v_policy: torch.Tensor) -> torch.Tensor:
+    def imitation_loss(self, batch: Batch, log_probs: torch.Tensor, v_policy: torch.Tensor,
+                       distribution: tuple[torch.Tensor, torch.Tensor] | None = None) -> torch.Tensor:
         """SACConfig.self_imitation: -w mean_B[kept (log pi_a(a|s) + log pi_p^a(x|s))] over the batch's
         (s, a, x), kept where the episode reached the goal (a finite G_t) and min_j Q_j(s, a, x) exceeds
         the policy's E_{a~pi_a} Q(s, a, x_a)."""
@@ -285,7 +288,7 @@ class HierarchicalSAC:
             q_data = self.critic(batch.obs, batch.type_index, batch.params).min(0).values
             kept = (torch.isfinite(batch.mc_return) & (q_data > v_policy)).float()
         log_type = log_probs.gather(1, batch.type_index[:, None])[:, 0]
-        log_param = self.param_nets.log_prob_of(batch.obs, batch.type_index, batch.params)
+        log_param = self.param_nets.log_prob_of(batch.obs, batch.type_index, batch.params, distribution)
         return -self.config.self_imitation * (kept * (log_type + log_param)).mean()
 
     def precision(self) -> torch.autocast:
